@@ -1,0 +1,1 @@
+//! Chocolate's six conditions (placeholder).

@@ -1,0 +1,3 @@
+//! The PFSM runtime (placeholder).
+/// A running PFSM.
+pub struct Pfsm;

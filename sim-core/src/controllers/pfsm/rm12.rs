@@ -1,0 +1,1 @@
+//! The RM1.2 reference model (placeholder).

@@ -1,0 +1,16 @@
+//! sim-core: a deterministic 2D simulator of e-puck swarms running AutoMoDe control software.
+//!
+//! It reproduces the robot model that AutoMoDe uses in ARGoS3 (argos3-epuck with the RM1.2
+//! reference model): differential drive with Chipmunk-like contacts, proximity, light, ground and
+//! range-and-bearing sensors with their noise, the dodecagonal arena and the missions. It has no
+//! I/O, no clock, no async and no global state: a run is a pure function of its [`EvalKey`].
+//!
+//! # Layout
+//! - [`rng`]: named portable random streams derived from the run seed.
+//! - [`robot_api`]: `Percept` and `Actuation`, all a controller sees and writes.
+//! - [`controllers`]: the `Controller` trait; Chocolate's PFSM in `controllers::pfsm`.
+#![warn(missing_docs)]
+
+pub mod controllers;
+pub mod rng;
+pub mod robot_api;

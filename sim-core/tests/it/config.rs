@@ -1,0 +1,1 @@
+//! Configuration-string tests (placeholder).

@@ -1,0 +1,3 @@
+//! Integration tests of sim-core through its public API.
+
+mod config;
