@@ -11,6 +11,19 @@
 //! - [`controllers`]: the `Controller` trait; Chocolate's PFSM in `controllers::pfsm`.
 #![warn(missing_docs)]
 
+pub mod arena;
 pub mod controllers;
+pub mod geometry;
+pub mod missions;
+pub mod params;
+pub mod physics;
 pub mod rng;
 pub mod robot_api;
+pub mod sensors;
+pub mod simulation;
+pub mod spatial;
+pub mod world;
+
+pub use missions::{MISSIONS, Mission, MissionId, MissionKind, MissionSpec};
+pub use params::{MODEL_VERSION, ModelParams};
+pub use simulation::Simulation;

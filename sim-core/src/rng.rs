@@ -114,7 +114,9 @@ mod tests {
 
     #[test]
     fn streams_are_reproducible_and_distinct() {
-        let a: Vec<u64> = (0..4).map(|_| Rng::stream(7, Stream::Devices, 3).next_u64()).collect();
+        let a: Vec<u64> = (0..4)
+            .map(|_| Rng::stream(7, Stream::Devices, 3).next_u64())
+            .collect();
         assert!(a.windows(2).all(|w| w[0] == w[1]));
         let b = Rng::stream(7, Stream::Devices, 4).next_u64();
         let c = Rng::stream(7, Stream::Controller, 3).next_u64();

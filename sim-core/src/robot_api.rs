@@ -62,10 +62,16 @@ pub struct Actuation {
 
 impl Actuation {
     /// Both wheels stopped.
-    pub const STOP: Actuation = Actuation { left_cm_s: 0.0, right_cm_s: 0.0 };
+    pub const STOP: Actuation = Actuation {
+        left_cm_s: 0.0,
+        right_cm_s: 0.0,
+    };
 
     /// Builds an actuation from two wheel speeds in cm/s.
     pub const fn new(left_cm_s: f64, right_cm_s: f64) -> Self {
-        Actuation { left_cm_s, right_cm_s }
+        Actuation {
+            left_cm_s,
+            right_cm_s,
+        }
     }
 }

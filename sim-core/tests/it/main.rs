@@ -1,3 +1,6 @@
 //! Integration tests of sim-core through its public API.
 
+mod common;
 mod config;
+mod contacts;
+mod sensors;

@@ -1,0 +1,180 @@
+//! The arena: the dodecagon of AutoMoDe's experiments (walls), its one light, and the random
+//! initial placement of the robots.
+
+use crate::geometry::{WallBox, dir};
+use crate::params::BODY_RADIUS_M;
+use crate::rng::Rng;
+use glam::{DVec2, DVec3};
+use std::f64::consts::{PI, TAU};
+
+/// Distance of each wall centre from the origin, m (every AutoMoDe scenario file).
+pub const DODECAGON_APOTHEM_M: f64 = 1.231;
+/// Length of each wall, m.
+pub const WALL_LENGTH_M: f64 = 0.66;
+/// Thickness of each wall, m.
+pub const WALL_THICKNESS_M: f64 = 0.01;
+/// Height of each wall, m.
+pub const WALL_HEIGHT_M: f64 = 0.08;
+/// Radius of the disc in which robots are placed (`dist_radius`), m.
+pub const PLACEMENT_RADIUS_M: f64 = 1.2;
+/// Placement attempts per robot before giving up (`CoreLoopFunctions::MoveRobots`).
+pub const PLACEMENT_TRIES: u32 = 1000;
+
+/// A point light.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    /// Position, m (z up).
+    pub position: DVec3,
+    /// Intensity; 0 means off (ARGoS still needs the light entity for the sensor).
+    pub intensity: f64,
+}
+
+/// The static environment of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arena {
+    /// Static walls.
+    pub walls: Vec<WallBox>,
+    /// The light.
+    pub light: Light,
+    /// Radius of the placement disc, m.
+    pub placement_radius: f64,
+    /// Radius of the largest origin-centred disc that no wall enters, m: a robot whose sensing
+    /// reach stays inside it needs no wall test.
+    pub interior_radius: f64,
+    /// Half side of an origin-centred square that contains the whole arena, m.
+    pub extent: f64,
+    /// Whether the free space is convex (then walls can never occlude a segment between robots).
+    pub convex: bool,
+}
+
+impl Arena {
+    /// The dodecagon of every AutoMoDe mission, scaled by `scale` (1 = the reference arena;
+    /// benchmarks scale it to keep the robot density). Wall thickness and height do not scale.
+    pub fn dodecagon(scale: f64) -> Arena {
+        let apothem = DODECAGON_APOTHEM_M * scale;
+        let walls = (0..12)
+            .map(|k| {
+                let radial = dir(f64::from(k) * PI / 6.0);
+                WallBox {
+                    centre: radial * apothem,
+                    along: DVec2::new(-radial.y, radial.x),
+                    across: radial,
+                    half_length: WALL_LENGTH_M * scale / 2.0,
+                    half_thickness: WALL_THICKNESS_M / 2.0,
+                    height: WALL_HEIGHT_M,
+                }
+            })
+            .collect();
+        Arena {
+            walls,
+            light: Light {
+                position: DVec3::new(0.0, -5.0, 0.4),
+                intensity: 0.0,
+            },
+            placement_radius: PLACEMENT_RADIUS_M * scale,
+            interior_radius: apothem - WALL_THICKNESS_M / 2.0,
+            extent: apothem / (PI / 12.0).cos() + WALL_LENGTH_M * scale,
+            convex: true,
+        }
+    }
+
+    /// Whether a robot body at `p` would overlap a wall.
+    pub fn overlaps_wall(&self, p: DVec2) -> bool {
+        p.length() + BODY_RADIUS_M > self.interior_radius
+            && self
+                .walls
+                .iter()
+                .any(|w| (w.closest_point(p) - p).length() < BODY_RADIUS_M)
+    }
+
+    /// Places `n` robots uniformly in the placement disc with uniform headings, redrawing any
+    /// pose that overlaps a wall or an already placed robot, as AutoMoDe's loop functions do
+    /// (up to [`PLACEMENT_TRIES`] per robot). The disc point is drawn as (b R cos(2 pi a / b),
+    /// b R sin(2 pi a / b)) with a <= b two uniforms, which is area-uniform.
+    ///
+    /// Unlike the reference, robots not yet placed do not sit at their XML pose during the
+    /// draws (a tiny bias of the reference that depends on its scenario file).
+    pub fn place_robots(&self, n: usize, rng: &mut Rng) -> Result<Vec<(DVec2, f64)>, String> {
+        let mut poses: Vec<(DVec2, f64)> = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut placed = false;
+            for _ in 0..PLACEMENT_TRIES {
+                let (mut a, mut b) = (rng.uniform(), rng.uniform());
+                if b < a {
+                    std::mem::swap(&mut a, &mut b);
+                }
+                let heading = rng.uniform_range(0.0, TAU);
+                if b == 0.0 {
+                    continue;
+                }
+                let r = b * self.placement_radius;
+                let p = dir(TAU * a / b) * r;
+                let free = !self.overlaps_wall(p)
+                    && poses
+                        .iter()
+                        .all(|(q, _)| (*q - p).length_squared() >= (2.0 * BODY_RADIUS_M).powi(2));
+                if free {
+                    poses.push((p, heading));
+                    placed = true;
+                    break;
+                }
+            }
+            if !placed {
+                return Err(format!(
+                    "could not place robot {} of {n} without overlap in {PLACEMENT_TRIES} tries; use fewer robots",
+                    i + 1
+                ));
+            }
+        }
+        Ok(poses)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Stream;
+
+    #[test]
+    fn dodecagon_geometry_matches_the_scenario_files() {
+        let a = Arena::dodecagon(1.0);
+        assert_eq!(a.walls.len(), 12);
+        for w in &a.walls {
+            assert!((w.centre.length() - 1.231).abs() < 1e-12);
+            assert!((w.half_length - 0.33).abs() < 1e-12);
+        }
+        // A robot centre must keep r cos(phi - k 30 deg) <= 1.191 m.
+        assert!(!a.overlaps_wall(DVec2::new(1.190, 0.0)));
+        assert!(a.overlaps_wall(DVec2::new(1.1925, 0.0)));
+        // Corners are closed: no gap between neighbouring walls.
+        let corner = dir(PI / 12.0) * (1.231 / (PI / 12.0).cos());
+        assert!(
+            a.walls
+                .iter()
+                .any(|w| (w.closest_point(corner) - corner).length() < 1e-3)
+        );
+    }
+
+    #[test]
+    fn placement_is_uniform_and_overlap_free() {
+        let a = Arena::dodecagon(1.0);
+        let mut rng = Rng::stream(3, Stream::Placement, 0);
+        let mut inner = 0;
+        let total = 200 * 20;
+        for _ in 0..200 {
+            let poses = a.place_robots(20, &mut rng).unwrap();
+            for (i, (p, _)) in poses.iter().enumerate() {
+                assert!(p.length() <= 1.2 && !a.overlaps_wall(*p));
+                for (q, _) in &poses[i + 1..] {
+                    assert!((*p - *q).length() >= 0.07);
+                }
+                if p.length() < 0.6 {
+                    inner += 1;
+                }
+            }
+        }
+        // Area-uniform: a quarter of the disc area lies within half the radius.
+        let frac = inner as f64 / total as f64;
+        assert!((frac - 0.25).abs() < 0.03, "{frac}");
+    }
+}

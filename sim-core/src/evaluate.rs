@@ -1,0 +1,78 @@
+//! The one pure entry point: `evaluate(key)` runs a whole simulation and returns its score.
+
+use crate::controllers::pfsm::{FsmSpec, Pfsm};
+use crate::missions::{MissionKind, MissionSpec};
+use crate::params::{MODEL_VERSION, ModelParams};
+use crate::simulation::{Diagnostics, Simulation};
+use serde::{Deserialize, Serialize};
+
+/// The control software of a run, in canonical form.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum ControlSoftware {
+    /// A Chocolate PFSM.
+    Fsm(FsmSpec),
+}
+
+/// Everything a run depends on. Equal keys give bit-identical evaluations on any machine, thread
+/// count or evaluation order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalKey {
+    /// What runs on every robot.
+    pub control: ControlSoftware,
+    /// The mission and its options.
+    pub mission: MissionSpec,
+    /// The simulation model's noise parameters.
+    pub model: ModelParams,
+    /// The run's seed; every random stream of the run derives from it.
+    pub seed: u64,
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// The mission's score (to maximise).
+    pub score: f64,
+    /// Control steps simulated.
+    pub ticks: u32,
+    /// Simulation model version that produced it.
+    pub model_version: u32,
+    /// What was contained during the run.
+    pub diagnostics: Diagnostics,
+}
+
+/// Why a key cannot be evaluated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EvalError {
+    /// The mission options are invalid.
+    #[error("invalid mission options: {0}")]
+    Mission(String),
+    /// The model parameters are invalid.
+    #[error("invalid model parameters: {0}")]
+    Model(String),
+    /// The control software is invalid.
+    #[error("invalid control software: {0}")]
+    Control(String),
+    /// The robots could not be placed.
+    #[error("{0}")]
+    Placement(String),
+}
+
+/// Runs the simulation described by `key` to its end.
+pub fn evaluate(key: &EvalKey) -> Result<Evaluation, EvalError> {
+    key.mission.validate().map_err(EvalError::Mission)?;
+    key.model.validate().map_err(EvalError::Model)?;
+    let n = key.mission.robots as usize;
+    let mission = MissionKind::new(&key.mission);
+    let ticks = key.mission.ticks;
+    let (score, diagnostics) = match &key.control {
+        ControlSoftware::Fsm(spec) => {
+            crate::controllers::pfsm::config::validate(spec).map_err(|e| EvalError::Control(e.to_string()))?;
+            let controllers = vec![Pfsm::new(spec); n];
+            let mut sim = Simulation::new(mission, controllers, key.model, key.seed).map_err(EvalError::Placement)?;
+            sim.run(ticks);
+            (sim.score(), sim.diagnostics())
+        }
+    };
+    Ok(Evaluation { score, ticks, model_version: MODEL_VERSION, diagnostics })
+}

@@ -1,0 +1,82 @@
+//! Proximity sensors: 8 rays of 5 cm from a ring 1 mm outside the body, with the reference's
+//! quadratic reading model, its ray-angle/report-angle mismatch and its blindness at contact.
+
+use super::{Neighbour, noisy};
+use crate::arena::Arena;
+use crate::geometry::{dir, segment_circle};
+use crate::params::{BODY_RADIUS_M, PROXIMITY_RANGE_M, PROXIMITY_RING_RADIUS_M};
+use crate::rng::Rng;
+use crate::world::World;
+use std::f64::consts::PI;
+
+/// Centre-to-centre distance beyond which another robot cannot be seen, m.
+pub const REACH_M: f64 = PROXIMITY_RING_RADIUS_M + PROXIMITY_RANGE_M + BODY_RADIUS_M;
+
+/// Direction of ray i in the robot frame: a uniform ring at 11.25 deg + 45 deg * i.
+///
+/// Reference quirk: argos3-epuck builds the sensor ring uniformly, but the control interface
+/// reports the readings at the real e-puck angles (`robot_api::SENSOR_ANGLES`). Controllers see the
+/// reported angles while the physics ray points here, as in AutoMoDe's ARGoS set-up, so the
+/// pattern is not left-right symmetric.
+pub fn ray_angle(i: usize) -> f64 {
+    PI / 16.0 + i as f64 * PI / 4.0
+}
+
+/// Reading for an obstacle at `d` metres along the ray: 298.701 d^2 - 36.8961 d + 1.08212 for
+/// d <= 0.05, clamped to [0, 1] (the code's model; its docstring's "exp(-distance)" is not used).
+#[inline]
+pub fn reading(d: f64) -> f64 {
+    if d > PROXIMITY_RANGE_M {
+        return 0.0;
+    }
+    (298.701 * d * d - 36.8961 * d + 1.08212).clamp(0.0, 1.0)
+}
+
+/// The 8 noisy readings of robot `i`.
+///
+/// A ray starts 1 mm outside the body; a ray that starts inside an obstacle does not see it
+/// (Chipmunk's segment query), so the facing sensor of a robot touching a wall or another robot
+/// reads 0 plus noise ("blind when touching"), while its neighbours still see the obstacle.
+pub fn sense(
+    i: usize,
+    world: &World,
+    arena: &Arena,
+    near: &[Neighbour],
+    noise: f64,
+    rng: &mut Rng,
+) -> [f64; 8] {
+    let p = world.pos[i];
+    let heading = world.heading[i];
+    let walls_near = p.length() + REACH_M > arena.interior_radius;
+    let reach2 = REACH_M * REACH_M;
+    let mut out = [0.0; 8];
+    for (k, value) in out.iter_mut().enumerate() {
+        let u = dir(heading + ray_angle(k));
+        let start = p + u * PROXIMITY_RING_RADIUS_M;
+        let ray = u * PROXIMITY_RANGE_M;
+        let mut t_min = f64::INFINITY;
+        for n in near {
+            if n.dist2 < reach2 {
+                if let Some(t) =
+                    segment_circle(start, ray, world.pos[n.index as usize], BODY_RADIUS_M)
+                {
+                    t_min = t_min.min(t);
+                }
+            }
+        }
+        if walls_near {
+            for w in &arena.walls {
+                if let Some(t) = w.segment_entry(start, ray) {
+                    t_min = t_min.min(t);
+                }
+            }
+        }
+        let clean = if t_min.is_finite() {
+            reading(t_min * PROXIMITY_RANGE_M)
+        } else {
+            0.0
+        };
+        *value = noisy(clean, noise, rng);
+    }
+    out
+}
