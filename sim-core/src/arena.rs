@@ -4,6 +4,7 @@
 use crate::geometry::{WallBox, dir};
 use crate::params::BODY_RADIUS_M;
 use crate::rng::Rng;
+use crate::spatial::WallIndex;
 use glam::{DVec2, DVec3};
 use std::f64::consts::{PI, TAU};
 
@@ -19,6 +20,10 @@ pub const WALL_HEIGHT_M: f64 = 0.08;
 pub const PLACEMENT_RADIUS_M: f64 = 1.2;
 /// Placement attempts per robot before giving up (`CoreLoopFunctions::MoveRobots`).
 pub const PLACEMENT_TRIES: u32 = 1000;
+
+/// Distance up to which [`Arena::walls_near`] is complete, m: covers the proximity rays, the
+/// physics broad phase and the part of a light's occlusion ray that is low enough to be blocked.
+pub const WALL_QUERY_REACH_M: f64 = 0.3;
 
 /// A point light.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +50,8 @@ pub struct Arena {
     pub extent: f64,
     /// Whether the free space is convex (then walls can never occlude a segment between robots).
     pub convex: bool,
+    /// Which walls lie near each point, built by [`Arena::index_walls`].
+    wall_index: WallIndex,
 }
 
 impl Arena {
@@ -75,7 +82,20 @@ impl Arena {
             interior_radius: apothem - WALL_THICKNESS_M / 2.0,
             extent: apothem / (PI / 12.0).cos() + WALL_LENGTH_M * scale,
             convex: true,
+            wall_index: WallIndex::default(),
         }
+    }
+
+    /// Builds the index behind [`Arena::walls_near`]; call it after the last change to `walls`.
+    pub fn index_walls(&mut self) {
+        self.wall_index = WallIndex::build(&self.walls, self.extent, WALL_QUERY_REACH_M);
+    }
+
+    /// Indices of the walls that may lie within [`WALL_QUERY_REACH_M`] of `p` (every wall within
+    /// that distance is listed; a few farther ones may be). Empty until [`Arena::index_walls`].
+    #[inline]
+    pub fn walls_near(&self, p: DVec2) -> &[u16] {
+        self.wall_index.near(p)
     }
 
     /// Whether a robot body at `p` would overlap a wall.

@@ -67,12 +67,19 @@ pub fn evaluate(key: &EvalKey) -> Result<Evaluation, EvalError> {
     let ticks = key.mission.ticks;
     let (score, diagnostics) = match &key.control {
         ControlSoftware::Fsm(spec) => {
-            crate::controllers::pfsm::config::validate(spec).map_err(|e| EvalError::Control(e.to_string()))?;
+            crate::controllers::pfsm::config::validate(spec)
+                .map_err(|e| EvalError::Control(e.to_string()))?;
             let controllers = vec![Pfsm::new(spec); n];
-            let mut sim = Simulation::new(mission, controllers, key.model, key.seed).map_err(EvalError::Placement)?;
+            let mut sim = Simulation::new(mission, controllers, key.model, key.seed)
+                .map_err(EvalError::Placement)?;
             sim.run(ticks);
             (sim.score(), sim.diagnostics())
         }
     };
-    Ok(Evaluation { score, ticks, model_version: MODEL_VERSION, diagnostics })
+    Ok(Evaluation {
+        score,
+        ticks,
+        model_version: MODEL_VERSION,
+        diagnostics,
+    })
 }

@@ -95,6 +95,14 @@ impl WallBox {
         if inside {
             return None;
         }
+        // Separating axis: both ends beyond the same face plane means no hit (cheap, and true for
+        // most rays near a wall).
+        for k in 0..2 {
+            let e = sa[k] + va[k];
+            if (sa[k] > ext[k] && e > ext[k]) || (sa[k] < -ext[k] && e < -ext[k]) {
+                return None;
+            }
+        }
         let mut t_enter = 0.0f64;
         let mut t_exit = 1.0f64;
         for k in 0..2 {

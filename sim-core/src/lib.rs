@@ -13,6 +13,7 @@
 
 pub mod arena;
 pub mod controllers;
+pub mod evaluate;
 pub mod geometry;
 pub mod missions;
 pub mod params;
@@ -24,6 +25,7 @@ pub mod simulation;
 pub mod spatial;
 pub mod world;
 
+pub use evaluate::{ControlSoftware, EvalError, EvalKey, Evaluation, evaluate};
 pub use missions::{MISSIONS, Mission, MissionId, MissionKind, MissionSpec};
 pub use params::{MODEL_VERSION, ModelParams};
 pub use simulation::Simulation;

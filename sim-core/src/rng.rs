@@ -99,6 +99,20 @@ impl Rng {
         }
     }
 
+    /// Two independent Normal(mean, sd) values from one polar Box-Muller draw.
+    #[inline]
+    pub fn gaussian_pair(&mut self, mean: f64, sd: f64) -> (f64, f64) {
+        loop {
+            let x = 2.0 * self.uniform() - 1.0;
+            let y = 2.0 * self.uniform() - 1.0;
+            let r = x * x + y * y;
+            if r > 0.0 && r <= 1.0 {
+                let f = sd * (-2.0 * r.ln() / r).sqrt();
+                return (mean + f * x, mean + f * y);
+            }
+        }
+    }
+
     /// Fisher-Yates shuffle, drawing `uniform_int(0, i + 1)` from the last element down.
     pub fn shuffle<T>(&mut self, items: &mut [T]) {
         for i in (1..items.len()).rev() {

@@ -46,14 +46,17 @@ impl<M: Mission, C: Controller> Simulation<M, C> {
         seed: u64,
     ) -> Result<Self, String> {
         let n = controllers.len();
-        let arena = mission.arena();
+        let mut arena = mission.arena();
+        arena.index_walls();
         let poses = arena.place_robots(n, &mut Rng::stream(seed, Stream::Placement, 0))?;
         for c in &mut controllers {
             c.reset();
         }
         let world = World::new(&poses);
-        let cell =
-            (params.rab_range_m / 2.0).max(sensors::proximity::REACH_M + 2.0 * BODY_RADIUS_M);
+        // Cells as wide as the communication range: a range query visits 3 x 3 cells.
+        let cell = params
+            .rab_range_m
+            .max(sensors::proximity::REACH_M + 2.0 * BODY_RADIUS_M);
         let mut grid = Grid::new(cell, arena.extent);
         grid.build(&world.pos);
         Ok(Simulation {
@@ -120,7 +123,8 @@ impl<M: Mission, C: Controller> Simulation<M, C> {
         self.world.tick += 1;
     }
 
-    /// Wheel noise (v <- v + v N(0, sd^2) per wheel, drawn every step) and cm/s -> m/s.
+    /// Wheel noise (v <- v + v N(0, sd^2) per wheel, drawn every step, independently for the two
+    /// wheels) and cm/s -> m/s.
     fn act(&mut self) {
         let sd = self.params.wheel_noise_sd;
         self.wheels.clear();
@@ -129,15 +133,13 @@ impl<M: Mission, C: Controller> Simulation<M, C> {
                 self.diagnostics.non_finite_commands += 1;
                 *cmd = Actuation::STOP;
             }
-            let rng = &mut self.devices[i];
-            let mut noisy = |v: f64| {
-                if sd > 0.0 {
-                    v + v * rng.gaussian(0.0, sd)
-                } else {
-                    v
-                }
-            };
-            let (l, r) = (noisy(cmd.left_cm_s), noisy(cmd.right_cm_s));
+            let (mut l, mut r) = (cmd.left_cm_s, cmd.right_cm_s);
+            if sd > 0.0 && (l != 0.0 || r != 0.0) {
+                // A stopped wheel stays stopped (the noise is multiplicative), so no draw is needed.
+                let (nl, nr) = self.devices[i].gaussian_pair(0.0, sd);
+                l += l * nl;
+                r += r * nr;
+            }
             self.wheels.push((l * 0.01, r * 0.01));
         }
     }

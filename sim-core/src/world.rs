@@ -15,6 +15,8 @@ pub struct World {
     pub pos: Vec<DVec2>,
     /// Headings, radians in [-pi, pi).
     pub heading: Vec<f64>,
+    /// Unit vectors along the headings (cos, sin), kept in step with `heading`.
+    pub facing: Vec<DVec2>,
     /// Linear velocities, m/s.
     pub vel: Vec<DVec2>,
     /// Angular velocities, rad/s.
@@ -35,6 +37,7 @@ impl World {
             tick: 0,
             pos: poses.iter().map(|p| p.0).collect(),
             heading: poses.iter().map(|p| p.1).collect(),
+            facing: poses.iter().map(|p| crate::geometry::dir(p.1)).collect(),
             vel: vec![DVec2::ZERO; n],
             omega: vec![0.0; n],
             command: vec![Actuation::STOP; n],

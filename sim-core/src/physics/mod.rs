@@ -14,7 +14,7 @@ mod solver;
 
 use crate::arena::Arena;
 use crate::geometry::{dir, wrap_pi};
-use crate::params::{BODY_RADIUS_M, SUBSTEPS, TICK_S, WHEEL_DISTANCE_M};
+use crate::params::{BODY_RADIUS_M, TICK_S, WHEEL_DISTANCE_M};
 use crate::spatial::Grid;
 use crate::world::World;
 use glam::DVec2;
@@ -58,7 +58,7 @@ impl Physics {
         let mut vmax: f64 = 0.0;
         for (i, &(l, r)) in wheels.iter().enumerate() {
             let v = 0.5 * (l + r);
-            let tv = dir(world.heading[i]) * v;
+            let tv = world.facing[i] * v;
             self.target_v.push(tv);
             self.target_w.push((r - l) / WHEEL_DISTANCE_M);
             vmax = vmax.max(tv.length()).max(world.vel[i].length());
@@ -82,9 +82,11 @@ impl Physics {
                 }
             });
             if p.length() + wall_reach > arena.interior_radius {
-                for (w, wall) in arena.walls.iter().enumerate() {
-                    if (wall.closest_point(p) - p).length_squared() < wall_reach * wall_reach {
-                        self.walls.push((i as u32, w as u32));
+                for &w in arena.walls_near(p) {
+                    if (arena.walls[w as usize].closest_point(p) - p).length_squared()
+                        < wall_reach * wall_reach
+                    {
+                        self.walls.push((i as u32, u32::from(w)));
                     }
                 }
             }
@@ -109,9 +111,7 @@ impl Physics {
             if at_rest(world, i, tv, tw) {
                 continue;
             }
-            for _ in 0..SUBSTEPS {
-                motor::free_substep(world, i, tv, tw);
-            }
+            motor::free_step(world, i, tv, tw);
         }
         // Contact groups, each solved on its own, in order of their smallest robot index.
         self.members.clear();
@@ -170,8 +170,11 @@ impl Physics {
         }
         self.next_cache.sort_unstable_by_key(|c| c.key);
         std::mem::swap(&mut self.cache, &mut self.next_cache);
-        for h in &mut world.heading {
-            *h = wrap_pi(*h);
+        for i in 0..n {
+            if world.omega[i] != 0.0 {
+                world.heading[i] = wrap_pi(world.heading[i]);
+                world.facing[i] = dir(world.heading[i]);
+            }
         }
     }
 }

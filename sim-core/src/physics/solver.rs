@@ -14,6 +14,9 @@ use glam::DVec2;
 
 const INV_MASS: f64 = 1.0 / MASS_KG;
 const INV_INERTIA: f64 = 1.0 / INERTIA_KG_M2;
+/// An iteration whose largest impulse change is below this (N s; a velocity change of 2.5e-9 m/s)
+/// ends the sub-step's iterations early: the remaining ones would move nothing measurably.
+const GROUP_CONVERGED: f64 = 1e-9;
 /// Marks the `other` side of a contact as a wall (static body) rather than a robot.
 pub(super) const WALL_BIT: u32 = 1 << 31;
 
@@ -142,6 +145,16 @@ impl GroupSolver {
                     c.jt = jt;
                 }
             }
+            if self.contacts.is_empty() {
+                // Nothing touches in this sub-step: the bodies are free (same result, less work).
+                for &m in group.members {
+                    let m = m as usize;
+                    motor::warm_start(world, m);
+                    motor::converge(world, m, target_v[m], target_w[m]);
+                }
+                self.previous.clear();
+                continue;
+            }
             // 3. Warm start: contacts first, then the drive motors (Chipmunk's order).
             for k in 0..self.contacts.len() {
                 let c = self.contacts[k];
@@ -151,7 +164,9 @@ impl GroupSolver {
                 motor::warm_start(world, m as usize);
             }
             // 4. Velocity iterations.
+            // Once an iteration changes nothing, the remaining ones would not either.
             for _ in 0..SOLVER_ITERATIONS {
+                let mut change: f64 = 0.0;
                 for k in 0..self.contacts.len() {
                     let c = &mut self.contacts[k];
                     let vi =
@@ -173,14 +188,19 @@ impl GroupSolver {
                     let jt_old = c.jt;
                     c.jt = (jt_old - vr.dot(t) * c.t_mass).clamp(-jt_max, jt_max);
                     let j = c.n * (c.jn - jn_old) + t * (c.jt - jt_old);
+                    change = change.max(j.abs().max_element());
                     let c = *c;
                     apply(world, &c, j);
                 }
                 for &m in group.members {
                     let m = m as usize;
-                    motor::iterate(world, m, target_v[m], target_w[m]);
+                    change = change.max(motor::iterate(world, m, target_v[m], target_w[m]));
+                }
+                if change < GROUP_CONVERGED {
+                    break;
                 }
             }
+
             // 5. Keep this sub-step's impulses for the next one.
             self.previous.clear();
             self.previous

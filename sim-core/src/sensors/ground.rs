@@ -15,16 +15,16 @@ pub mod grey {
     pub const WHITE: f64 = 1.0;
 }
 
-/// Readings (left, centre, right) of a robot at `p` with heading `heading`: the floor's grey
+/// Readings (left, centre, right) of a robot at `p` facing the unit vector `facing`: the floor's grey
 /// level at each sensor point plus uniform noise, clamped to [0, 1].
 pub fn sense<F: Fn(DVec2) -> f64>(
     p: DVec2,
-    heading: f64,
+    facing: DVec2,
     floor: &F,
     noise: f64,
     rng: &mut Rng,
 ) -> [f64; 3] {
-    let (s, c) = heading.sin_cos();
+    let (c, s) = (facing.x, facing.y);
     GROUND_SENSOR_OFFSETS_M.map(|(x, y)| {
         let at = p + DVec2::new(c * x - s * y, s * x + c * y);
         noisy(floor(at), noise, rng)

@@ -82,10 +82,10 @@ fn occluded(i: usize, world: &World, arena: &Arena, near: &[Neighbour]) -> bool 
     let l = arena.light.position;
     let d = l.truncate() - p;
     for n in near {
-        if let Some(t) = segment_circle(p, d, world.pos[n.index as usize], BODY_RADIUS_M) {
-            if t * l.z <= BODY_HEIGHT_M {
-                return true;
-            }
+        if segment_circle(p, d, world.pos[n.index as usize], BODY_RADIUS_M)
+            .is_some_and(|t| t * l.z <= BODY_HEIGHT_M)
+        {
+            return true;
         }
     }
     let horizontal = d.length();

@@ -88,7 +88,7 @@ pub fn sense<F: Fn(DVec2) -> f64>(
         _ => &scratch.near,
     };
     readings.light = light::sense(i, world, env.arena, occluders, env.params.light_noise, rng);
-    readings.ground = ground::sense(p, world.heading[i], env.floor, env.params.ground_noise, rng);
+    readings.ground = ground::sense(p, world.facing[i], env.floor, env.params.ground_noise, rng);
     readings
 }
 

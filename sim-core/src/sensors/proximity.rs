@@ -7,6 +7,7 @@ use crate::geometry::{dir, segment_circle};
 use crate::params::{BODY_RADIUS_M, PROXIMITY_RANGE_M, PROXIMITY_RING_RADIUS_M};
 use crate::rng::Rng;
 use crate::world::World;
+use glam::DVec2;
 use std::f64::consts::PI;
 
 /// Centre-to-centre distance beyond which another robot cannot be seen, m.
@@ -32,11 +33,16 @@ pub fn reading(d: f64) -> f64 {
     (298.701 * d * d - 36.8961 * d + 1.08212).clamp(0.0, 1.0)
 }
 
+/// Ray directions in the robot frame (cos, sin), from [`ray_angle`].
+fn ray_directions() -> [DVec2; 8] {
+    std::array::from_fn(|k| dir(ray_angle(k)))
+}
+
 /// The 8 noisy readings of robot `i`.
 ///
 /// A ray starts 1 mm outside the body; a ray that starts inside an obstacle does not see it
 /// (Chipmunk's segment query), so the facing sensor of a robot touching a wall or another robot
-/// reads 0 plus noise ("blind when touching"), while its neighbours still see the obstacle.
+/// reads 0 plus noise ("blind when touching"), while the rays at +-45 degrees still see a wall.
 pub fn sense(
     i: usize,
     world: &World,
@@ -46,37 +52,55 @@ pub fn sense(
     rng: &mut Rng,
 ) -> [f64; 8] {
     let p = world.pos[i];
-    let heading = world.heading[i];
-    let walls_near = p.length() + REACH_M > arena.interior_radius;
+    let heading = world.facing[i];
     let reach2 = REACH_M * REACH_M;
+    // Walls within reach of any ray (usually none, at most two).
+    let mut walls = [0usize; 4];
+    let mut n_walls = 0;
+    if p.length() + REACH_M > arena.interior_radius {
+        for &w in arena.walls_near(p) {
+            let w = w as usize;
+            if n_walls < walls.len()
+                && (arena.walls[w].closest_point(p) - p).length_squared() < reach2
+            {
+                walls[n_walls] = w;
+                n_walls += 1;
+            }
+        }
+    }
+    let close = near.iter().filter(|n| n.dist2 < reach2).count() > 0;
     let mut out = [0.0; 8];
-    for (k, value) in out.iter_mut().enumerate() {
-        let u = dir(heading + ray_angle(k));
-        let start = p + u * PROXIMITY_RING_RADIUS_M;
-        let ray = u * PROXIMITY_RANGE_M;
-        let mut t_min = f64::INFINITY;
-        for n in near {
-            if n.dist2 < reach2 {
+    if close || n_walls > 0 {
+        for (k, r) in ray_directions().iter().enumerate() {
+            let u = DVec2::new(
+                heading.x * r.x - heading.y * r.y,
+                heading.y * r.x + heading.x * r.y,
+            );
+            let start = p + u * PROXIMITY_RING_RADIUS_M;
+            let ray = u * PROXIMITY_RANGE_M;
+            let mut t_min = f64::INFINITY;
+            for n in near {
+                if n.dist2 >= reach2 {
+                    continue;
+                }
                 if let Some(t) =
                     segment_circle(start, ray, world.pos[n.index as usize], BODY_RADIUS_M)
                 {
                     t_min = t_min.min(t);
                 }
             }
-        }
-        if walls_near {
-            for w in &arena.walls {
-                if let Some(t) = w.segment_entry(start, ray) {
+            for &w in &walls[..n_walls] {
+                if let Some(t) = arena.walls[w].segment_entry(start, ray) {
                     t_min = t_min.min(t);
                 }
             }
+            if t_min.is_finite() {
+                out[k] = reading(t_min * PROXIMITY_RANGE_M);
+            }
         }
-        let clean = if t_min.is_finite() {
-            reading(t_min * PROXIMITY_RANGE_M)
-        } else {
-            0.0
-        };
-        *value = noisy(clean, noise, rng);
+    }
+    for v in &mut out {
+        *v = noisy(*v, noise, rng);
     }
     out
 }

@@ -65,10 +65,10 @@ fn line_of_sight<F: Fn(DVec2) -> f64>(
         if k.index == sender.index || k.dist2 > sender.dist2 + 4.0 * BODY_RADIUS_M * dist {
             continue;
         }
-        if let Some(t) = segment_circle(p, d, world.pos[k.index as usize], BODY_RADIUS_M) {
-            if t < t_sender {
-                return false;
-            }
+        if segment_circle(p, d, world.pos[k.index as usize], BODY_RADIUS_M)
+            .is_some_and(|t| t < t_sender)
+        {
+            return false;
         }
     }
     if env.arena.convex {

@@ -23,7 +23,10 @@ pub struct Fixed {
 
 impl Fixed {
     pub fn new(wheels: Actuation) -> Self {
-        Fixed { wheels, ..Fixed::default() }
+        Fixed {
+            wheels,
+            ..Fixed::default()
+        }
     }
 }
 
@@ -50,7 +53,14 @@ pub struct Open {
 
 impl Open {
     pub fn new(wall: bool) -> Self {
-        Open { wall, light: Light { position: DVec3::new(0.0, 0.0, 1.0), intensity: 0.0 }, floor: |_| 0.5 }
+        Open {
+            wall,
+            light: Light {
+                position: DVec3::new(0.0, 0.0, 1.0),
+                intensity: 0.0,
+            },
+            floor: |_| 0.5,
+        }
     }
 }
 
@@ -83,6 +93,9 @@ impl Mission for Open {
     }
 }
 
+/// A hand-placed robot: ((x, y) m, heading rad, (left, right) wheel speeds cm/s).
+pub type Placed = ((f64, f64), f64, (f64, f64));
+
 /// The design model without any noise or packet loss.
 pub fn noiseless() -> ModelParams {
     ModelParams {
@@ -96,10 +109,16 @@ pub fn noiseless() -> ModelParams {
 }
 
 /// A noiseless simulation of robots ((x, y), heading, (left, right) cm/s) in `mission`.
-pub fn sim_in(mission: Open, params: ModelParams, robots: &[((f64, f64), f64, (f64, f64))]) -> Simulation<Open, Fixed> {
-    let controllers = robots.iter().map(|r| Fixed::new(Actuation::new(r.2.0, r.2.1))).collect();
+pub fn sim_in(mission: Open, params: ModelParams, robots: &[Placed]) -> Simulation<Open, Fixed> {
+    let controllers = robots
+        .iter()
+        .map(|r| Fixed::new(Actuation::new(r.2.0, r.2.1)))
+        .collect();
     let mut s = Simulation::new(mission, controllers, params, 1).unwrap();
-    let poses: Vec<_> = robots.iter().map(|r| (DVec2::new(r.0.0, r.0.1), r.1)).collect();
+    let poses: Vec<_> = robots
+        .iter()
+        .map(|r| (DVec2::new(r.0.0, r.0.1), r.1))
+        .collect();
     s.set_poses(&poses);
     for (i, r) in robots.iter().enumerate() {
         s.command(i, Actuation::new(r.2.0, r.2.1));
@@ -108,6 +127,6 @@ pub fn sim_in(mission: Open, params: ModelParams, robots: &[((f64, f64), f64, (f
 }
 
 /// A noiseless simulation on an open floor, with or without the wall at x = 0.5.
-pub fn sim(wall: bool, robots: &[((f64, f64), f64, (f64, f64))]) -> Simulation<Open, Fixed> {
+pub fn sim(wall: bool, robots: &[Placed]) -> Simulation<Open, Fixed> {
     sim_in(Open::new(wall), noiseless(), robots)
 }

@@ -14,13 +14,21 @@ fn free_robot_follows_tick_level_euler_with_the_start_up_lag() {
     let mut s = sim(false, &[((0.0, 0.0), 0.0, (12.0, 12.0))]);
     s.step();
     // From rest the first step covers 0.945 cm (the motor's 1.5 N limit and Chipmunk's order).
-    assert!((s.world().pos[0].x * 100.0 - 0.945).abs() < 0.005, "{}", s.world().pos[0].x);
+    assert!(
+        (s.world().pos[0].x * 100.0 - 0.945).abs() < 0.005,
+        "{}",
+        s.world().pos[0].x
+    );
     s.step();
     assert!((s.world().pos[0].x * 100.0 - 2.145).abs() < 0.005);
 
     let mut s = sim(false, &[((0.0, 0.0), 0.0, (-12.0, 12.0))]);
     s.step();
-    assert!((s.world().heading[0] - 0.408).abs() < 0.002, "{}", s.world().heading[0]);
+    assert!(
+        (s.world().heading[0] - 0.408).abs() < 0.002,
+        "{}",
+        s.world().heading[0]
+    );
 
     let mut s = sim(false, &[((0.0, 0.0), 0.0, (6.0, 12.0))]);
     s.run(50);
@@ -40,13 +48,22 @@ fn robot_driving_into_a_wall_stops_with_a_tiny_overlap() {
     assert!(overlap > 0.0 && overlap < 0.0013, "overlap {overlap}");
     assert!(speed_cm_s(&s, 0) < 0.01);
     s.run(100);
-    assert!((s.world().pos[0].x - x).abs() < 1e-6, "it never creeps through");
+    assert!(
+        (s.world().pos[0].x - x).abs() < 1e-6,
+        "it never creeps through"
+    );
 }
 
 #[test]
 fn robot_meeting_a_wall_at_an_angle_slides_along_it() {
     // phi = angle between heading and the wall normal; measured tangential speeds in cm/s.
-    for (phi_deg, expect) in [(10.0, 1.26), (30.0, 5.27), (45.0, 7.89), (50.0, 8.65), (70.0, 10.99)] {
+    for (phi_deg, expect) in [
+        (10.0, 1.26),
+        (30.0, 5.27),
+        (45.0, 7.89),
+        (50.0, 8.65),
+        (70.0, 10.99),
+    ] {
         let phi = f64::to_radians(phi_deg);
         let mut s = sim(true, &[((0.44, 0.0), phi, (12.0, 12.0))]);
         s.run(30);
@@ -57,13 +74,22 @@ fn robot_meeting_a_wall_at_an_angle_slides_along_it() {
         s.run(10);
         let v = (s.world().pos[0].y - y0) * 100.0;
         eprintln!("phi {phi_deg}: {v:.2} cm/s, ARGoS {expect}");
-        assert!((v - expect).abs() < 0.05, "phi {phi_deg}: {v} cm/s, ARGoS {expect}");
+        assert!(
+            (v - expect).abs() < 0.05,
+            "phi {phi_deg}: {v} cm/s, ARGoS {expect}"
+        );
     }
 }
 
 #[test]
 fn head_on_pair_stops() {
-    let mut s = sim(false, &[((0.0, 0.0), 0.0, (12.0, 12.0)), ((0.2, 0.0), std::f64::consts::PI, (12.0, 12.0))]);
+    let mut s = sim(
+        false,
+        &[
+            ((0.0, 0.0), 0.0, (12.0, 12.0)),
+            ((0.2, 0.0), std::f64::consts::PI, (12.0, 12.0)),
+        ],
+    );
     s.run(30);
     let d = (s.world().pos[1] - s.world().pos[0]).length();
     // Closing at 24 cm/s, the overlap made in the sub-step before contact stays (slop 0.1 m).
@@ -73,38 +99,74 @@ fn head_on_pair_stops() {
 
 #[test]
 fn full_speed_robot_pushes_a_stopped_one_at_half_speed() {
-    let mut s = sim(false, &[((0.0, 0.0), 0.0, (12.0, 12.0)), ((0.2, 0.0), 0.0, (0.0, 0.0))]);
+    let mut s = sim(
+        false,
+        &[
+            ((0.0, 0.0), 0.0, (12.0, 12.0)),
+            ((0.2, 0.0), 0.0, (0.0, 0.0)),
+        ],
+    );
     s.run(40);
     for i in 0..2 {
         let v = speed_cm_s(&s, i);
-        assert!((v - 6.0).abs() < 0.3, "robot {i} moves at {v} cm/s, ARGoS about 6");
+        assert!(
+            (v - 6.0).abs() < 0.3,
+            "robot {i} moves at {v} cm/s, ARGoS about 6"
+        );
     }
     let x = s.world().pos[1].x;
     s.run(20);
-    assert!(((s.world().pos[1].x - x) * 100.0 / 2.0 - 6.0).abs() < 0.3, "indefinitely");
+    assert!(
+        ((s.world().pos[1].x - x) * 100.0 / 2.0 - 6.0).abs() < 0.3,
+        "indefinitely"
+    );
 }
 
 #[test]
 fn pushing_a_slower_robot_gives_the_momentum_average() {
-    let mut s = sim(false, &[((0.0, 0.0), 0.0, (12.0, 12.0)), ((0.2, 0.0), 0.0, (6.0, 6.0))]);
+    let mut s = sim(
+        false,
+        &[
+            ((0.0, 0.0), 0.0, (12.0, 12.0)),
+            ((0.2, 0.0), 0.0, (6.0, 6.0)),
+        ],
+    );
     s.run(60);
     for i in 0..2 {
-        assert!((speed_cm_s(&s, i) - 9.0).abs() < 0.3, "{}", speed_cm_s(&s, i));
+        assert!(
+            (speed_cm_s(&s, i) - 9.0).abs() < 0.3,
+            "{}",
+            speed_cm_s(&s, i)
+        );
     }
 }
 
 #[test]
 fn a_robot_starting_in_contact_cannot_push() {
-    let mut s = sim(false, &[((0.0, 0.0), 0.0, (12.0, 12.0)), ((0.0699, 0.0), 0.0, (0.0, 0.0))]);
+    let mut s = sim(
+        false,
+        &[
+            ((0.0, 0.0), 0.0, (12.0, 12.0)),
+            ((0.0699, 0.0), 0.0, (0.0, 0.0)),
+        ],
+    );
     s.run(20);
-    assert!(s.world().pos[1].x - 0.0699 < 0.002, "{}", s.world().pos[1].x);
+    assert!(
+        s.world().pos[1].x - 0.0699 < 0.002,
+        "{}",
+        s.world().pos[1].x
+    );
 }
 
 #[test]
 fn a_chain_of_three_stops() {
     let mut s = sim(
         false,
-        &[((0.0, 0.0), 0.0, (12.0, 12.0)), ((0.2, 0.0), 0.0, (0.0, 0.0)), ((0.2705, 0.0), 0.0, (0.0, 0.0))],
+        &[
+            ((0.0, 0.0), 0.0, (12.0, 12.0)),
+            ((0.2, 0.0), 0.0, (0.0, 0.0)),
+            ((0.2705, 0.0), 0.0, (0.0, 0.0)),
+        ],
     );
     s.run(60);
     for i in 0..3 {
@@ -114,7 +176,13 @@ fn a_chain_of_three_stops() {
 
 #[test]
 fn rotation_is_never_blocked_by_a_contact() {
-    let mut s = sim(false, &[((0.0, 0.0), 0.0, (-12.0, 12.0)), ((0.0699, 0.0), 0.0, (0.0, 0.0))]);
+    let mut s = sim(
+        false,
+        &[
+            ((0.0, 0.0), 0.0, (-12.0, 12.0)),
+            ((0.0699, 0.0), 0.0, (0.0, 0.0)),
+        ],
+    );
     s.run(10);
     let turned = s.world().heading[0];
     let free = {
@@ -131,7 +199,11 @@ fn robots_never_pass_through_walls_or_each_other() {
     // Ten robots driving in circles in a closed box for a minute.
     let mut robots = Vec::new();
     for k in 0..10 {
-        robots.push(((0.1 * f64::from(k) - 0.45, 0.05 * f64::from(k % 3)), f64::from(k), (12.0, 8.0 + f64::from(k))));
+        robots.push((
+            (0.1 * f64::from(k) - 0.45, 0.05 * f64::from(k % 3)),
+            f64::from(k),
+            (12.0, 8.0 + f64::from(k)),
+        ));
     }
     let mut s = sim(true, &robots);
     for _ in 0..600 {
@@ -140,7 +212,10 @@ fn robots_never_pass_through_walls_or_each_other() {
         for i in 0..w.len() {
             assert!(w.pos[i].x + 0.035 - 0.5 < 0.0015, "wall overlap");
             for j in i + 1..w.len() {
-                assert!((w.pos[i] - w.pos[j]).length() > 0.07 - 0.003, "robots {i} and {j} overlap");
+                assert!(
+                    (w.pos[i] - w.pos[j]).length() > 0.07 - 0.003,
+                    "robots {i} and {j} overlap"
+                );
             }
         }
     }

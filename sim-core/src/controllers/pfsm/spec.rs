@@ -92,8 +92,14 @@ impl BehaviourSpec {
 }
 
 /// Behaviour names indexed by AutoMoDe id.
-pub const BEHAVIOUR_NAMES: [&str; 6] =
-    ["exploration", "stop", "phototaxis", "anti-phototaxis", "attraction", "repulsion"];
+pub const BEHAVIOUR_NAMES: [&str; 6] = [
+    "exploration",
+    "stop",
+    "phototaxis",
+    "anti-phototaxis",
+    "attraction",
+    "repulsion",
+];
 
 /// The six Chocolate conditions, with their AutoMoDe ids 0..5 and parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -1,0 +1,149 @@
+//! `arlequin bench`: single-threaded simulation speed, in robot-steps per second (one robot for
+//! one control step: sensing, control, physics) and milliseconds per run, for both missions, an
+//! exploration-based and an attraction-based PFSM, and 20, 100 and 1000 robots (the arena scaled
+//! to keep the reference density). Each figure is the median over repeated runs.
+
+use super::CliError;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use sim_core::controllers::pfsm::{Pfsm, parse_config};
+use sim_core::missions::{MISSIONS, MissionId, MissionKind, MissionSpec};
+use sim_core::rng::derive_run_seed;
+use sim_core::{ModelParams, Simulation};
+use std::time::Instant;
+
+/// Exploration-based PFSM: explore, stop on black, explore again on gray.
+pub const EXPLORATION_FSM: &str = "--nstates 2 --s0 0 --rwm0 50 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.9 \
+     --s1 1 --n1 1 --n1x0 0 --c1x0 1 --p1x0 0.05";
+/// Attraction-based PFSM: the AutoMoDe example "attract, and stop once on black".
+pub const ATTRACTION_FSM: &str =
+    "--nstates 2 --s0 4 --att0 5 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.03 --s1 1";
+
+/// Arguments of `arlequin bench`.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Only this mission (default: every mission).
+    #[arg(long)]
+    mission: Option<String>,
+    /// Only this robot count (default: 20, 100 and 1000).
+    #[arg(long)]
+    robots: Option<u32>,
+    /// Run length, seconds.
+    #[arg(long, default_value_t = 180)]
+    duration: u32,
+    /// Timed runs per configuration (the median is reported).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    reps: u32,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// One measured configuration.
+#[derive(Debug, Serialize)]
+pub struct Row {
+    mission: &'static str,
+    fsm: &'static str,
+    robots: u32,
+    duration_s: u32,
+    reps: u32,
+    /// Median wall time of one run, ms.
+    median_ms_per_run: f64,
+    /// Robot-steps per second at that median.
+    robot_steps_per_s: f64,
+    /// Nanoseconds per robot-step at that median.
+    ns_per_robot_step: f64,
+}
+
+/// Runs the command.
+pub fn run(args: BenchArgs) -> Result<(), CliError> {
+    let missions: Vec<MissionId> = match &args.mission {
+        Some(m) => vec![MissionId::from_name(m).map_err(CliError::usage)?],
+        None => MISSIONS.iter().map(|m| m.id).collect(),
+    };
+    let robots = match args.robots {
+        Some(0) => return Err(CliError::usage("--robots must be at least 1")),
+        Some(n) => vec![n],
+        None => vec![20, 100, 1000],
+    };
+    if args.duration == 0 {
+        return Err(CliError::usage("--duration must be at least 1 s"));
+    }
+    let fsms = [
+        ("exploration", EXPLORATION_FSM),
+        ("attraction", ATTRACTION_FSM),
+    ];
+    let total = (missions.len() * fsms.len() * robots.len()) as u64 * u64::from(args.reps);
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} timed runs {msg}")
+            .expect("static template"),
+    );
+    let mut rows = Vec::new();
+    for &m in &missions {
+        for (fsm_name, fsm) in fsms {
+            let spec = parse_config(fsm).map_err(|e| CliError::usage(e.to_string()))?;
+            for &n in &robots {
+                bar.set_message(format!("{} {fsm_name} {n}", m.name()));
+                let mission = MissionSpec {
+                    ticks: args.duration * 10,
+                    ..MissionSpec::new(m)
+                }
+                .with_density_of_reference(n);
+                mission.validate().map_err(CliError::usage)?;
+                let mut times = Vec::new();
+                for rep in 0..args.reps {
+                    let seed = derive_run_seed(0xBE4C, u64::from(rep));
+                    let controllers = vec![Pfsm::new(&spec); n as usize];
+                    let start = Instant::now();
+                    let mut sim = Simulation::new(
+                        MissionKind::new(&mission),
+                        controllers,
+                        ModelParams::DESIGN,
+                        seed,
+                    )
+                    .map_err(CliError::usage)?;
+                    sim.run(mission.ticks);
+                    std::hint::black_box(sim.score());
+                    times.push(start.elapsed().as_secs_f64());
+                    bar.inc(1);
+                }
+                times.sort_by(f64::total_cmp);
+                let median = crate::summary::quantile_sorted(&times, 0.5);
+                let steps = f64::from(n) * f64::from(mission.ticks);
+                rows.push(Row {
+                    mission: m.name(),
+                    fsm: fsm_name,
+                    robots: n,
+                    duration_s: args.duration,
+                    reps: args.reps,
+                    median_ms_per_run: median * 1e3,
+                    robot_steps_per_s: steps / median,
+                    ns_per_robot_step: median * 1e9 / steps,
+                });
+            }
+        }
+    }
+    bar.finish_and_clear();
+    if args.json {
+        let out = serde_json::json!({ "threads": 1, "rows": rows });
+        println!("{out}");
+    } else {
+        println!(
+            "{:<16} {:<12} {:>7} {:>12} {:>16} {:>10}",
+            "mission", "fsm", "robots", "ms/run", "robot-steps/s", "ns/step"
+        );
+        for r in &rows {
+            println!(
+                "{:<16} {:<12} {:>7} {:>12.2} {:>16.0} {:>10.1}",
+                r.mission,
+                r.fsm,
+                r.robots,
+                r.median_ms_per_run,
+                r.robot_steps_per_s,
+                r.ns_per_robot_step
+            );
+        }
+    }
+    Ok(())
+}

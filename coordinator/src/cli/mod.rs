@@ -1,0 +1,83 @@
+//! The `arlequin` command line: argument definitions (clap), logging set-up, dispatch, and the
+//! exit-code policy (0 success, 1 failure, 2 bad input).
+
+mod bench;
+mod eval;
+mod missions;
+mod options;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Automatic design of control software for e-puck robot swarms (AutoMoDe in Rust).
+#[derive(Debug, Parser)]
+#[command(name = "arlequin", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Evaluate one control software on a mission over several seeded runs.
+    Eval(eval::EvalArgs),
+    /// List the missions.
+    Missions(missions::MissionsArgs),
+    /// Measure simulation speed (single-threaded robot-steps per second).
+    Bench(bench::BenchArgs),
+}
+
+/// A failure with its exit code: 2 for bad input, 1 for everything else.
+#[derive(Debug)]
+pub struct CliError {
+    /// Exit code.
+    pub code: u8,
+    /// What went wrong, printed after "error: ".
+    pub message: String,
+}
+
+impl CliError {
+    /// Bad input (exit code 2).
+    pub fn usage(message: impl Into<String>) -> Self {
+        CliError {
+            code: 2,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<anyhow::Error> for CliError {
+    fn from(e: anyhow::Error) -> Self {
+        CliError {
+            code: 1,
+            message: format!("{e:#}"),
+        }
+    }
+}
+
+/// Entry point of the binary.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    init_tracing();
+    let result = match cli.command {
+        Command::Eval(a) => eval::run(a),
+        Command::Missions(a) => missions::run(a),
+        Command::Bench(a) => bench::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", e.message);
+            ExitCode::from(e.code)
+        }
+    }
+}
+
+fn init_tracing() {
+    let filter = tracing_subscriber::EnvFilter::try_from_env("ARLEQUIN_LOG")
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}

@@ -1,0 +1,56 @@
+//! Options shared by the commands that run simulations: mission, robots, duration, threads.
+
+use super::CliError;
+use sim_core::missions::{DEFAULT_DURATION_S, DEFAULT_ROBOTS, MissionId, MissionSpec};
+use sim_core::params::TICKS_PER_SECOND;
+
+/// Mission options as given on the command line.
+#[derive(Debug, Clone, clap::Args)]
+pub struct MissionArgs {
+    /// Mission name (see `arlequin missions`).
+    #[arg(long)]
+    pub mission: String,
+    /// Number of robots.
+    #[arg(long, default_value_t = DEFAULT_ROBOTS)]
+    pub robots: u32,
+    /// Run length in seconds (a multiple of 0.1 s: the control step).
+    #[arg(long, default_value_t = f64::from(DEFAULT_DURATION_S))]
+    pub duration: f64,
+}
+
+impl MissionArgs {
+    /// The validated mission options.
+    pub fn spec(&self) -> Result<MissionSpec, CliError> {
+        let id = MissionId::from_name(&self.mission).map_err(CliError::usage)?;
+        mission_spec(id, self.robots, self.duration)
+    }
+}
+
+/// Builds and validates a mission spec; the error names the bad option and the allowed values.
+pub fn mission_spec(id: MissionId, robots: u32, duration_s: f64) -> Result<MissionSpec, CliError> {
+    let ticks = duration_s * f64::from(TICKS_PER_SECOND);
+    if !ticks.is_finite() || ticks < 1.0 || (ticks - ticks.round()).abs() > 1e-6 {
+        return Err(CliError::usage(format!(
+            "--duration {duration_s}: must be a positive multiple of the 0.1 s control step"
+        )));
+    }
+    let spec = MissionSpec {
+        robots,
+        ticks: ticks.round() as u32,
+        ..MissionSpec::new(id)
+    };
+    spec.validate()
+        .map_err(|e| CliError::usage(format!("invalid mission options: {e}")))?;
+    Ok(spec)
+}
+
+/// Builds a rayon pool with `threads` threads (0 = all cores).
+pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, CliError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError {
+            code: 1,
+            message: format!("cannot start the thread pool: {e}"),
+        })
+}

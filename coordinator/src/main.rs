@@ -1,0 +1,7 @@
+//! The `arlequin` binary: parses the command line, sets up logging and runs the command.
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    coordinator::cli::main()
+}
