@@ -7,7 +7,7 @@ use super::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use sim_core::controllers::pfsm::{Pfsm, parse_config};
-use sim_core::missions::{MISSIONS, MissionId, MissionKind, MissionSpec};
+use sim_core::missions::{MAX_DURATION_S, MISSIONS, MissionId, MissionKind, MissionSpec};
 use sim_core::rng::derive_run_seed;
 use sim_core::{ModelParams, Simulation};
 use std::time::Instant;
@@ -28,6 +28,9 @@ pub struct BenchArgs {
     /// Only this robot count (default: 20, 100 and 1000).
     #[arg(long)]
     robots: Option<u32>,
+    /// Only this PFSM: `exploration` or `attraction` (default: both).
+    #[arg(long)]
+    fsm: Option<String>,
     /// Run length, seconds.
     #[arg(long, default_value_t = 180)]
     duration: u32,
@@ -66,13 +69,27 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
         Some(n) => vec![n],
         None => vec![20, 100, 1000],
     };
-    if args.duration == 0 {
-        return Err(CliError::usage("--duration must be at least 1 s"));
+    if args.duration == 0 || args.duration > MAX_DURATION_S {
+        return Err(CliError::usage(format!(
+            "--duration {}: allowed 1..={MAX_DURATION_S} s",
+            args.duration
+        )));
     }
-    let fsms = [
+    let all = [
         ("exploration", EXPLORATION_FSM),
         ("attraction", ATTRACTION_FSM),
     ];
+    let fsms: Vec<_> = match &args.fsm {
+        Some(f) => match all.iter().find(|(name, _)| name == f) {
+            Some(x) => vec![*x],
+            None => {
+                return Err(CliError::usage(format!(
+                    "--fsm {f}: allowed exploration, attraction"
+                )));
+            }
+        },
+        None => all.to_vec(),
+    };
     let total = (missions.len() * fsms.len() * robots.len()) as u64 * u64::from(args.reps);
     let bar = ProgressBar::new(total);
     bar.set_style(
@@ -81,7 +98,7 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
     );
     let mut rows = Vec::new();
     for &m in &missions {
-        for (fsm_name, fsm) in fsms {
+        for &(fsm_name, fsm) in &fsms {
             let spec = parse_config(fsm).map_err(|e| CliError::usage(e.to_string()))?;
             for &n in &robots {
                 bar.set_message(format!("{} {fsm_name} {n}", m.name()));

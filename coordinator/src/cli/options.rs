@@ -1,7 +1,9 @@
 //! Options shared by the commands that run simulations: mission, robots, duration, threads.
 
 use super::CliError;
-use sim_core::missions::{DEFAULT_DURATION_S, DEFAULT_ROBOTS, MissionId, MissionSpec};
+use sim_core::missions::{
+    DEFAULT_DURATION_S, DEFAULT_ROBOTS, MAX_DURATION_S, MissionId, MissionSpec,
+};
 use sim_core::params::TICKS_PER_SECOND;
 
 /// Mission options as given on the command line.
@@ -32,6 +34,11 @@ pub fn mission_spec(id: MissionId, robots: u32, duration_s: f64) -> Result<Missi
     if !ticks.is_finite() || ticks < 1.0 || (ticks - ticks.round()).abs() > 1e-6 {
         return Err(CliError::usage(format!(
             "--duration {duration_s}: must be a positive multiple of the 0.1 s control step"
+        )));
+    }
+    if duration_s > f64::from(MAX_DURATION_S) {
+        return Err(CliError::usage(format!(
+            "--duration {duration_s}: at most {MAX_DURATION_S} s"
         )));
     }
     let spec = MissionSpec {

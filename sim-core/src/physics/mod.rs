@@ -18,10 +18,8 @@ use crate::params::{BODY_RADIUS_M, TICK_S, WHEEL_DISTANCE_M};
 use crate::spatial::Grid;
 use crate::world::World;
 use glam::DVec2;
+use motor::Body;
 use solver::{CachedImpulse, Group, GroupSolver};
-
-/// Velocities below this (m/s or rad/s) count as rest for a robot whose wheels are stopped.
-const REST: f64 = 1e-9;
 
 /// Scratch memory of the physics step. Holds no state that changes results except the contact
 /// impulse cache (the warm start Chipmunk keeps between steps).
@@ -107,11 +105,11 @@ impl Physics {
             if self.touched[i] {
                 continue;
             }
-            let (tv, tw) = (self.target_v[i], self.target_w[i]);
-            if at_rest(world, i, tv, tw) {
-                continue;
+            let mut body = Body::load(world, i, self.target_v[i], self.target_w[i]);
+            if !body.settle_if_at_rest() {
+                body.free_step(&mut world.pos[i], &mut world.heading[i]);
             }
-            motor::free_step(world, i, tv, tw);
+            body.store(world, i);
         }
         // Contact groups, each solved on its own, in order of their smallest robot index.
         self.members.clear();
@@ -148,8 +146,14 @@ impl Physics {
             let members = &self.members[m0..m1];
             let resting = members.iter().all(|&m| {
                 let m = m as usize;
-                at_rest(world, m, self.target_v[m], self.target_w[m])
+                let mut body = Body::load(world, m, self.target_v[m], self.target_w[m]);
+                body.settle_if_at_rest()
             });
+            if resting {
+                for &m in members {
+                    Body::default().store(world, m as usize);
+                }
+            }
             if !resting {
                 let group = Group {
                     members,
@@ -177,20 +181,4 @@ impl Physics {
             }
         }
     }
-}
-
-/// A robot with stopped wheels that is not moving stays exactly where it is; the solver would
-/// only produce rounding noise. Its motor impulses are cleared as they would converge to zero.
-fn at_rest(world: &mut World, i: usize, tv: DVec2, tw: f64) -> bool {
-    let rest = tv == DVec2::ZERO
-        && tw == 0.0
-        && world.vel[i].length_squared() < REST * REST
-        && world.omega[i].abs() < REST;
-    if rest {
-        world.vel[i] = DVec2::ZERO;
-        world.omega[i] = 0.0;
-        world.motor_impulse[i] = DVec2::ZERO;
-        world.motor_angular_impulse[i] = 0.0;
-    }
-    rest
 }

@@ -1,24 +1,28 @@
 //! The sequential-impulse solver of one contact group for one control step: Chipmunk 6's step
 //! (integrate positions, find contacts, warm start, 10 velocity iterations over contacts and drive
 //! motors) repeated over the 10 physics sub-steps, with the e-puck's parameters.
+//!
+//! The group's bodies are copied into a compact local array for the step. In a sub-step, members
+//! that touch nothing are solved on their own (their motor iterations cannot interact with
+//! anything), and the iterations stop early once an iteration changes no impulse measurably.
 
-use super::motor;
+use super::motor::{Body, INV_INERTIA, INV_MASS};
 use crate::arena::Arena;
 use crate::geometry::cross;
 use crate::params::{
-    BODY_RADIUS_M, FRICTION_ROBOT_ROBOT, FRICTION_ROBOT_WALL, INERTIA_KG_M2, MASS_KG,
-    SOLVER_ITERATIONS, SUBSTEP_S, SUBSTEPS,
+    BODY_RADIUS_M, FRICTION_ROBOT_ROBOT, FRICTION_ROBOT_WALL, SOLVER_ITERATIONS, SUBSTEP_S,
+    SUBSTEPS,
 };
 use crate::world::World;
 use glam::DVec2;
 
-const INV_MASS: f64 = 1.0 / MASS_KG;
-const INV_INERTIA: f64 = 1.0 / INERTIA_KG_M2;
-/// An iteration whose largest impulse change is below this (N s; a velocity change of 2.5e-9 m/s)
-/// ends the sub-step's iterations early: the remaining ones would move nothing measurably.
+/// An iteration whose largest impulse change is below this (N s; a velocity change of 2.5e-9
+/// m/s) ends the sub-step's iterations: the remaining ones would move nothing measurably.
 const GROUP_CONVERGED: f64 = 1e-9;
 /// Marks the `other` side of a contact as a wall (static body) rather than a robot.
 pub(super) const WALL_BIT: u32 = 1 << 31;
+/// Local index standing for a static wall.
+const STATIC: u16 = u16::MAX;
 
 /// Accumulated impulses of a contact, kept between sub-steps (and steps) for warm starting.
 #[derive(Debug, Clone, Copy)]
@@ -31,12 +35,15 @@ pub(super) struct CachedImpulse {
 
 #[derive(Debug, Clone, Copy)]
 struct Contact {
-    i: u32,
-    other: u32,
-    /// From robot `i` towards the other body.
+    key: u64,
+    /// Local index of the robot.
+    a: u16,
+    /// Local index of the other robot, or `STATIC`.
+    b: u16,
+    /// From `a` towards the other body.
     n: DVec2,
-    ri: DVec2,
-    ro: DVec2,
+    ra: DVec2,
+    rb: DVec2,
     n_mass: f64,
     t_mass: f64,
     friction: f64,
@@ -44,33 +51,23 @@ struct Contact {
     jt: f64,
 }
 
-impl Contact {
-    fn key(&self) -> u64 {
-        (u64::from(self.i) << 32) | u64::from(self.other)
-    }
-    fn is_wall(&self) -> bool {
-        self.other & WALL_BIT != 0
-    }
-}
-
 #[inline]
 fn perp(v: DVec2) -> DVec2 {
     DVec2::new(-v.y, v.x)
 }
 
-#[inline]
-fn point_velocity(v: DVec2, w: f64, r: DVec2) -> DVec2 {
-    v + perp(r) * w
-}
-
 /// Reusable buffers of the solver.
 #[derive(Debug, Default, Clone)]
 pub(super) struct GroupSolver {
+    bodies: Vec<Body>,
+    touching: Vec<bool>,
+    pairs: Vec<(u16, u16)>,
+    walls: Vec<(u16, u32)>,
     contacts: Vec<Contact>,
     previous: Vec<CachedImpulse>,
 }
 
-/// One contact group: its robots, candidate robot pairs and candidate robot-wall pairs.
+/// One contact group: its robots (sorted), candidate robot pairs and candidate robot-wall pairs.
 pub(super) struct Group<'a> {
     pub members: &'a [u32],
     pub pairs: &'a [(u32, u32)],
@@ -92,165 +89,194 @@ impl GroupSolver {
         cache: &[CachedImpulse],
         out: &mut Vec<CachedImpulse>,
     ) {
+        let members = group.members;
+        let local = |g: u32| members.binary_search(&g).expect("pair member in group") as u16;
+        self.bodies.clear();
+        self.bodies.extend(members.iter().map(|&m| {
+            let m = m as usize;
+            Body::load(world, m, target_v[m], target_w[m])
+        }));
+        self.pairs.clear();
+        self.pairs
+            .extend(group.pairs.iter().map(|&(i, j)| (local(i), local(j))));
+        self.walls.clear();
+        self.walls
+            .extend(group.walls.iter().map(|&(i, w)| (local(i), w)));
         self.previous.clear();
-        let lookup_tick = |key: u64| -> Option<(f64, f64)> {
-            cache
-                .binary_search_by_key(&key, |c| c.key)
-                .ok()
-                .map(|k| (cache[k].jn, cache[k].jt))
-        };
         for sub in 0..SUBSTEPS {
             // 1. Integrate positions with the velocities solved in the previous sub-step.
-            for &m in group.members {
+            for (k, &m) in members.iter().enumerate() {
                 let m = m as usize;
-                world.pos[m] += world.vel[m] * SUBSTEP_S;
-                world.heading[m] += world.omega[m] * SUBSTEP_S;
+                world.pos[m] += self.bodies[k].vel * SUBSTEP_S;
+                world.heading[m] += self.bodies[k].omega * SUBSTEP_S;
             }
             // 2. Narrow phase, with warm-start impulses from the previous sub-step (or step).
-            self.contacts.clear();
-            for &(i, j) in group.pairs {
-                let d = world.pos[j as usize] - world.pos[i as usize];
-                let dist2 = d.length_squared();
-                if dist2 >= (2.0 * BODY_RADIUS_M).powi(2) {
-                    continue;
-                }
-                let dist = dist2.sqrt();
-                let n = if dist > 0.0 { d / dist } else { DVec2::X };
-                self.push_contact(i, j, n, d * 0.5, -d * 0.5, FRICTION_ROBOT_ROBOT);
-            }
-            for &(i, w) in group.walls {
-                let p = world.pos[i as usize];
-                let q = arena.walls[w as usize].closest_point(p);
-                let d = q - p;
-                let dist = d.length();
-                if dist >= BODY_RADIUS_M || dist == 0.0 {
-                    continue;
-                }
-                let n = d / dist;
-                let ri = n * (0.5 * (BODY_RADIUS_M + dist));
-                self.push_contact(i, WALL_BIT | w, n, ri, DVec2::ZERO, FRICTION_ROBOT_WALL);
-            }
+            self.find_contacts(world, arena, members);
+            self.touching.clear();
+            self.touching.resize(members.len(), false);
+            let previous = if sub == 0 { cache } else { &self.previous[..] };
             for c in &mut self.contacts {
-                let key = c.key();
-                let cached = if sub == 0 {
-                    lookup_tick(key)
-                } else {
-                    self.previous
-                        .binary_search_by_key(&key, |p| p.key)
-                        .ok()
-                        .map(|k| (self.previous[k].jn, self.previous[k].jt))
-                };
-                if let Some((jn, jt)) = cached {
-                    c.jn = jn;
-                    c.jt = jt;
+                if let Ok(k) = previous.binary_search_by_key(&c.key, |p| p.key) {
+                    c.jn = previous[k].jn;
+                    c.jt = previous[k].jt;
+                }
+                self.touching[c.a as usize] = true;
+                if c.b != STATIC {
+                    self.touching[c.b as usize] = true;
                 }
             }
-            if self.contacts.is_empty() {
-                // Nothing touches in this sub-step: the bodies are free (same result, less work).
-                for &m in group.members {
-                    let m = m as usize;
-                    motor::warm_start(world, m);
-                    motor::converge(world, m, target_v[m], target_w[m]);
-                }
-                self.previous.clear();
-                continue;
-            }
-            // 3. Warm start: contacts first, then the drive motors (Chipmunk's order).
-            for k in 0..self.contacts.len() {
-                let c = self.contacts[k];
-                apply(world, &c, c.n * c.jn + perp(c.n) * c.jt);
-            }
-            for &m in group.members {
-                motor::warm_start(world, m as usize);
-            }
-            // 4. Velocity iterations.
-            // Once an iteration changes nothing, the remaining ones would not either.
-            for _ in 0..SOLVER_ITERATIONS {
-                let mut change: f64 = 0.0;
-                for k in 0..self.contacts.len() {
-                    let c = &mut self.contacts[k];
-                    let vi =
-                        point_velocity(world.vel[c.i as usize], world.omega[c.i as usize], c.ri);
-                    let vo = if c.is_wall() {
-                        DVec2::ZERO
-                    } else {
-                        point_velocity(
-                            world.vel[c.other as usize],
-                            world.omega[c.other as usize],
-                            c.ro,
-                        )
-                    };
-                    let vr = vo - vi;
-                    let t = perp(c.n);
-                    let jn_old = c.jn;
-                    c.jn = (jn_old - vr.dot(c.n) * c.n_mass).max(0.0);
-                    let jt_max = c.friction * c.jn;
-                    let jt_old = c.jt;
-                    c.jt = (jt_old - vr.dot(t) * c.t_mass).clamp(-jt_max, jt_max);
-                    let j = c.n * (c.jn - jn_old) + t * (c.jt - jt_old);
-                    change = change.max(j.abs().max_element());
-                    let c = *c;
-                    apply(world, &c, j);
-                }
-                for &m in group.members {
-                    let m = m as usize;
-                    change = change.max(motor::iterate(world, m, target_v[m], target_w[m]));
-                }
-                if change < GROUP_CONVERGED {
-                    break;
+            // 3. Members touching nothing in this sub-step are free.
+            for (body, &touching) in self.bodies.iter_mut().zip(&self.touching) {
+                if !touching {
+                    body.warm_start();
+                    body.converge();
                 }
             }
-
+            if !self.contacts.is_empty() {
+                self.solve_contacts();
+            }
             // 5. Keep this sub-step's impulses for the next one.
             self.previous.clear();
             self.previous
                 .extend(self.contacts.iter().map(|c| CachedImpulse {
-                    key: c.key(),
+                    key: c.key,
                     jn: c.jn,
                     jt: c.jt,
                 }));
             self.previous.sort_unstable_by_key(|c| c.key);
         }
+        for (k, &m) in members.iter().enumerate() {
+            self.bodies[k].store(world, m as usize);
+        }
         out.extend_from_slice(&self.previous);
     }
 
-    fn push_contact(&mut self, i: u32, other: u32, n: DVec2, ri: DVec2, ro: DVec2, friction: f64) {
-        let t = perp(n);
-        let wall = other & WALL_BIT != 0;
-        let inv_other = if wall { 0.0 } else { INV_MASS };
-        let rot_other = if wall { 0.0 } else { INV_INERTIA };
-        let kn = INV_MASS
-            + inv_other
-            + INV_INERTIA * cross(ri, n).powi(2)
-            + rot_other * cross(ro, n).powi(2);
-        let kt = INV_MASS
-            + inv_other
-            + INV_INERTIA * cross(ri, t).powi(2)
-            + rot_other * cross(ro, t).powi(2);
-        self.contacts.push(Contact {
-            i,
-            other,
-            n,
-            ri,
-            ro,
-            n_mass: 1.0 / kn,
-            t_mass: 1.0 / kt,
-            friction,
-            jn: 0.0,
-            jt: 0.0,
-        });
+    /// Warm start (contacts first, then motors, Chipmunk's order) and the velocity iterations
+    /// over the contacts and the motors of the touching members.
+    fn solve_contacts(&mut self) {
+        let bodies = &mut self.bodies;
+        for c in &self.contacts {
+            apply(bodies, c, c.n * c.jn + perp(c.n) * c.jt);
+        }
+        for (body, &touching) in bodies.iter_mut().zip(&self.touching) {
+            if touching {
+                body.warm_start();
+            }
+        }
+        for _ in 0..SOLVER_ITERATIONS {
+            let mut change: f64 = 0.0;
+            for c in &mut self.contacts {
+                let a = bodies[c.a as usize];
+                let va = a.vel + perp(c.ra) * a.omega;
+                let vb = if c.b == STATIC {
+                    DVec2::ZERO
+                } else {
+                    let b = bodies[c.b as usize];
+                    b.vel + perp(c.rb) * b.omega
+                };
+                let vr = vb - va;
+                let t = perp(c.n);
+                let jn_old = c.jn;
+                c.jn = (jn_old - vr.dot(c.n) * c.n_mass).max(0.0);
+                let jt_max = c.friction * c.jn;
+                let jt_old = c.jt;
+                c.jt = (jt_old - vr.dot(t) * c.t_mass).clamp(-jt_max, jt_max);
+                let j = c.n * (c.jn - jn_old) + t * (c.jt - jt_old);
+                change = change.max(j.abs().max_element());
+                apply(bodies, c, j);
+            }
+            for (body, &touching) in bodies.iter_mut().zip(&self.touching) {
+                if touching {
+                    change = change.max(body.iterate());
+                }
+            }
+            if change < GROUP_CONVERGED {
+                break;
+            }
+        }
+    }
+
+    fn find_contacts(&mut self, world: &World, arena: &Arena, members: &[u32]) {
+        self.contacts.clear();
+        for &(a, b) in &self.pairs {
+            let (ga, gb) = (members[a as usize], members[b as usize]);
+            let d = world.pos[gb as usize] - world.pos[ga as usize];
+            let dist2 = d.length_squared();
+            if dist2 >= (2.0 * BODY_RADIUS_M).powi(2) {
+                continue;
+            }
+            let dist = dist2.sqrt();
+            let n = if dist > 0.0 { d / dist } else { DVec2::X };
+            let key = (u64::from(ga) << 32) | u64::from(gb);
+            self.contacts.push(contact(
+                key,
+                a,
+                b,
+                n,
+                d * 0.5,
+                -d * 0.5,
+                FRICTION_ROBOT_ROBOT,
+            ));
+        }
+        for &(a, w) in &self.walls {
+            let ga = members[a as usize];
+            let p = world.pos[ga as usize];
+            let q = arena.walls[w as usize].closest_point(p);
+            let d = q - p;
+            let dist = d.length();
+            if dist >= BODY_RADIUS_M || dist == 0.0 {
+                continue;
+            }
+            let n = d / dist;
+            // Chipmunk puts the contact point midway between the two surfaces.
+            let ra = n * (0.5 * (BODY_RADIUS_M + dist));
+            let key = (u64::from(ga) << 32) | u64::from(WALL_BIT | w);
+            self.contacts.push(contact(
+                key,
+                a,
+                STATIC,
+                n,
+                ra,
+                DVec2::ZERO,
+                FRICTION_ROBOT_WALL,
+            ));
+        }
     }
 }
 
-/// Applies impulse `j` to the other body and `-j` to robot `i` at the contact point.
+fn contact(key: u64, a: u16, b: u16, n: DVec2, ra: DVec2, rb: DVec2, friction: f64) -> Contact {
+    let t = perp(n);
+    let (inv_m, inv_i) = if b == STATIC {
+        (0.0, 0.0)
+    } else {
+        (INV_MASS, INV_INERTIA)
+    };
+    let kn = INV_MASS + inv_m + INV_INERTIA * cross(ra, n).powi(2) + inv_i * cross(rb, n).powi(2);
+    let kt = INV_MASS + inv_m + INV_INERTIA * cross(ra, t).powi(2) + inv_i * cross(rb, t).powi(2);
+    Contact {
+        key,
+        a,
+        b,
+        n,
+        ra,
+        rb,
+        n_mass: 1.0 / kn,
+        t_mass: 1.0 / kt,
+        friction,
+        jn: 0.0,
+        jt: 0.0,
+    }
+}
+
+/// Applies impulse `j` to the other body and `-j` to body `a` at the contact point.
 #[inline]
-fn apply(world: &mut World, c: &Contact, j: DVec2) {
-    let i = c.i as usize;
-    world.vel[i] -= j * INV_MASS;
-    world.omega[i] -= INV_INERTIA * cross(c.ri, j);
-    if !c.is_wall() {
-        let o = c.other as usize;
-        world.vel[o] += j * INV_MASS;
-        world.omega[o] += INV_INERTIA * cross(c.ro, j);
+fn apply(bodies: &mut [Body], c: &Contact, j: DVec2) {
+    let a = &mut bodies[c.a as usize];
+    a.vel -= j * INV_MASS;
+    a.omega -= INV_INERTIA * cross(c.ra, j);
+    if c.b != STATIC {
+        let b = &mut bodies[c.b as usize];
+        b.vel += j * INV_MASS;
+        b.omega += INV_INERTIA * cross(c.rb, j);
     }
 }

@@ -25,8 +25,10 @@ pub fn sense<F: Fn(DVec2) -> f64>(
     rng: &mut Rng,
 ) -> [f64; 3] {
     let (c, s) = (facing.x, facing.y);
-    GROUND_SENSOR_OFFSETS_M.map(|(x, y)| {
+    let mut out = [0.0; 3];
+    for (v, (x, y)) in out.iter_mut().zip(GROUND_SENSOR_OFFSETS_M) {
         let at = p + DVec2::new(c * x - s * y, s * x + c * y);
-        noisy(floor(at), noise, rng)
-    })
+        *v = noisy(floor(at), noise, rng);
+    }
+    out
 }

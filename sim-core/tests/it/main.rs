@@ -3,4 +3,6 @@
 mod common;
 mod config;
 mod contacts;
+mod determinism;
+mod missions;
 mod sensors;

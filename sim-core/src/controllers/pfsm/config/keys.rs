@@ -4,7 +4,7 @@
 use std::fmt;
 
 /// One key of the configuration string, with its state index `i` and transition index `j`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub(super) enum Key {
     /// `--nstates`: the number of states.
     NStates,

@@ -2,7 +2,7 @@
 //! block structure as the tokens stream in; each state block is decoded (`decode`) once it
 //! closes.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 
 use super::ConfigError;
 use super::decode::{
@@ -81,7 +81,7 @@ struct Parser<'a> {
     /// N and the `--nstates` pair, once read (it must be the first pair).
     n_states: Option<(usize, Pair<'a>)>,
     /// Every key read so far, with its position, to reject duplicates.
-    seen: HashMap<Key, usize>,
+    seen: BTreeMap<Key, usize>,
     /// The states whose blocks have closed, decoded.
     states: Vec<StateSpec>,
     /// The open state block.

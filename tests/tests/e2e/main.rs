@@ -1,0 +1,3 @@
+//! End-to-end tests: repository checks and the real binaries.
+
+mod tidy;
