@@ -46,8 +46,10 @@ fn every_rust_file_opens_with_a_module_doc() {
 
 #[test]
 fn files_stay_within_the_size_budget() {
+    // Generated reference data (flat tables of uniform entries) is exempt.
     let too_long: Vec<_> = all_rust_files()
         .into_iter()
+        .filter(|f| !f.components().any(|c| c.as_os_str() == "testdata"))
         .filter_map(|f| {
             let lines = std::fs::read_to_string(&f)
                 .expect("utf-8 source")
