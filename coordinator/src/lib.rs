@@ -3,9 +3,21 @@
 //! # Layout
 //! - [`irace`]: the numerical core of iterated racing (budget formulas, statistical tests,
 //!   truncated normal sampling).
+//! - [`optimizer`]: the ask/tell interface of every design method.
+//! - [`space`]: irace parameter spaces (the Chocolate and Arlequin grammars).
+//! - [`store`]: the sled store of jobs, candidates and evaluations.
+//! - [`evaluator`]: running batches of evaluations (in process).
+//! - [`engine`]: the job engine: optimizer + store + evaluator, with resumption by replay.
+//! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
 //! - [`summary`]: summary statistics of score samples.
 //! - [`cli`]: the `arlequin` command line.
 
 pub mod cli;
+pub mod engine;
+pub mod evaluator;
 pub mod irace;
+pub mod methods;
+pub mod optimizer;
+pub mod space;
+pub mod store;
 pub mod summary;

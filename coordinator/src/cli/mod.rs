@@ -2,6 +2,7 @@
 //! exit-code policy (0 success, 1 failure, 2 bad input).
 
 mod bench;
+mod design;
 mod eval;
 mod missions;
 mod options;
@@ -19,6 +20,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Design control software automatically (embedded engine, resumable store).
+    Design(design::DesignArgs),
     /// Evaluate one control software on a mission over several seeded runs.
     Eval(eval::EvalArgs),
     /// List the missions.
@@ -60,6 +63,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     init_tracing();
     let result = match cli.command {
+        Command::Design(a) => design::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Missions(a) => missions::run(a),
         Command::Bench(a) => bench::run(a),

@@ -1,0 +1,373 @@
+//! `arlequin design`: an automatic design on the embedded engine (in-process evaluator, sled
+//! store), resumable from its store, with a progress bar, the best design, its mean over the race
+//! instances and its assessment on fresh seeds.
+
+use super::CliError;
+use super::options::{MissionArgs, thread_pool};
+use crate::engine::{self, EngineError, JobSpec};
+use crate::evaluator::local::LocalEvaluator;
+use crate::irace::iterated::{RacingOptions, TestKind};
+use crate::methods::{self, RacingJobOptions};
+use crate::optimizer::Progress;
+use crate::store::{JobStatus, Store};
+use crate::summary::Summary;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use sim_core::rng::derive_run_seed;
+use sim_core::{EvalKey, ModelParams, evaluate};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Arguments of `arlequin design`.
+#[derive(Debug, clap::Args)]
+pub struct DesignArgs {
+    /// Design method (chocolate).
+    #[arg(long)]
+    method: String,
+    #[command(flatten)]
+    mission: MissionArgs,
+    /// Simulation budget (runs); AutoMoDe uses 200000.
+    #[arg(long)]
+    budget: u64,
+    /// Seed of the design.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Store directory: created, or resumed if it holds this design (default: a temporary one).
+    #[arg(long)]
+    store: Option<PathBuf>,
+    /// Fresh seeds on which the best design is assessed at the end (0 = none).
+    #[arg(long, default_value_t = 100)]
+    assess: u32,
+    /// Worker threads (0 = one per core). The result does not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Non-elitist racing (irace 1.x behaviour, as in the Chocolate paper's era).
+    #[arg(long)]
+    non_elitist: bool,
+    /// Statistical test of the races: f-test, t-test, t-test-bonferroni, t-test-holm.
+    #[arg(long, default_value = "f-test")]
+    test: String,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    job: u64,
+    method: String,
+    mission: String,
+    robots: u32,
+    duration_s: f64,
+    budget: u64,
+    budget_used: u64,
+    seed: u64,
+    best: String,
+    best_race_mean: f64,
+    best_race_runs: u64,
+    elites: Vec<Elite>,
+    assessment: Option<Assessment>,
+    simulated_now: u64,
+    reused_from_store: u64,
+    wall_time_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Elite {
+    fsm: String,
+    race_mean: f64,
+    race_runs: u64,
+}
+
+#[derive(Debug, Serialize)]
+struct Assessment {
+    seeds: u32,
+    scores: Vec<f64>,
+    summary: Summary,
+}
+
+fn racing_options(args: &DesignArgs) -> Result<RacingOptions, CliError> {
+    let test = match args.test.as_str() {
+        "f-test" => TestKind::FTest,
+        "t-test" => TestKind::TTest,
+        "t-test-bonferroni" => TestKind::TTestBonferroni,
+        "t-test-holm" => TestKind::TTestHolm,
+        t => {
+            return Err(CliError::usage(format!(
+                "--test {t}: allowed f-test, t-test, t-test-bonferroni, t-test-holm"
+            )));
+        }
+    };
+    Ok(RacingOptions {
+        elitist: !args.non_elitist,
+        test,
+        ..RacingOptions::default()
+    })
+}
+
+/// Runs the command.
+pub fn run(args: DesignArgs) -> Result<(), CliError> {
+    let mission = args.mission.spec()?;
+    let options = RacingJobOptions {
+        racing: racing_options(&args)?,
+    };
+    let spec = JobSpec {
+        method: args.method.clone(),
+        mission,
+        model: ModelParams::DESIGN,
+        budget: args.budget,
+        seed: args.seed,
+        options: serde_json::to_value(options)
+            .map_err(|e| CliError::from(anyhow::Error::from(e)))?,
+    };
+    // Validates the method, its options and the budget before anything touches the disk.
+    methods::optimizer(&spec).map_err(CliError::usage)?;
+    let (dir, temporary) = match &args.store {
+        Some(d) => (d.clone(), false),
+        None => (
+            std::env::temp_dir().join(format!("arlequin-design-{}", std::process::id())),
+            true,
+        ),
+    };
+    let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
+    let job = find_or_create_job(&store, &spec, &dir)?;
+    let started = Instant::now();
+    let outcome = run_engine(&args, &spec, &store, job);
+    let result = match outcome {
+        Ok(o) => o,
+        Err(e) => {
+            if temporary {
+                drop(store);
+                let _ = std::fs::remove_dir_all(&dir);
+            }
+            return Err(e);
+        }
+    };
+    let wall = started.elapsed().as_secs_f64();
+    let assessment = assess(&args, &spec, &result.result)?;
+    let r = &result.result;
+    let report = Report {
+        job,
+        method: spec.method.clone(),
+        mission: args.mission.mission.clone(),
+        robots: mission.robots,
+        duration_s: f64::from(mission.ticks) / 10.0,
+        budget: spec.budget,
+        budget_used: r.budget_used,
+        seed: spec.seed,
+        best: r.elites.first().map(|c| c.text.clone()).unwrap_or_default(),
+        best_race_mean: r.mean_scores.first().copied().unwrap_or(f64::NAN),
+        best_race_runs: r.runs.first().copied().unwrap_or(0),
+        elites: r
+            .elites
+            .iter()
+            .zip(&r.mean_scores)
+            .zip(&r.runs)
+            .map(|((c, m), n)| Elite {
+                fsm: c.text.clone(),
+                race_mean: *m,
+                race_runs: *n,
+            })
+            .collect(),
+        assessment,
+        simulated_now: result.evaluated,
+        reused_from_store: result.reused,
+        wall_time_s: wall,
+    };
+    drop(store);
+    if temporary {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| CliError::from(anyhow::Error::from(e)))?
+        );
+    } else {
+        print_text(&report);
+    }
+    Ok(())
+}
+
+fn find_or_create_job(
+    store: &Store,
+    spec: &JobSpec,
+    dir: &std::path::Path,
+) -> Result<u64, CliError> {
+    let jobs = store
+        .jobs()
+        .map_err(|e| CliError::from(anyhow::Error::from(e)))?;
+    if let Some(j) = jobs.iter().find(|j| j.spec == *spec) {
+        tracing::info!(job = j.id, status = ?j.status, "resuming the design found in the store");
+        return Ok(j.id);
+    }
+    if let Some(other) = jobs.first() {
+        return Err(CliError::usage(format!(
+            "store {} holds a different design (method {}, budget {}, seed {}); use another --store",
+            dir.display(),
+            other.spec.method,
+            other.spec.budget,
+            other.spec.seed
+        )));
+    }
+    store
+        .create_job(spec)
+        .map_err(|e| CliError::from(anyhow::Error::from(e)))
+}
+
+fn run_engine(
+    args: &DesignArgs,
+    spec: &JobSpec,
+    store: &Store,
+    job: u64,
+) -> Result<engine::EngineOutcome, CliError> {
+    let optimizer = methods::optimizer(spec).map_err(CliError::usage)?;
+    let evaluator = LocalEvaluator::new(args.threads).map_err(|e| CliError {
+        code: 1,
+        message: e.to_string(),
+    })?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .map_err(|e| CliError {
+            code: 1,
+            message: format!("cannot start the runtime: {e}"),
+        })?;
+    let bar = progress_bar(spec.budget);
+    let cancel = Arc::new(AtomicBool::new(false));
+    let started = Instant::now();
+    let outcome = runtime.block_on(async {
+        let flag = cancel.clone();
+        tokio::spawn(async move {
+            if tokio::signal::ctrl_c().await.is_ok() {
+                flag.store(true, Ordering::SeqCst);
+            }
+        });
+        engine::run(
+            job,
+            spec,
+            optimizer,
+            store,
+            &evaluator,
+            &cancel,
+            |p: &Progress| {
+                bar.set_position(p.budget_used.min(p.budget));
+                let rate = p.budget_used as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                let best = p.best_mean.map_or("-".to_string(), |b| format!("{b:.4}"));
+                bar.set_message(format!(
+                    "iteration {} step {} alive {} best {best} ({rate:.0} runs/s)",
+                    p.iteration, p.step, p.alive
+                ));
+            },
+        )
+        .await
+    });
+    bar.finish_and_clear();
+    match outcome {
+        Ok(o) => Ok(o),
+        Err(EngineError::Cancelled) => Err(CliError {
+            code: 130,
+            message: format!(
+                "interrupted; everything evaluated is stored{}",
+                args.store.as_ref().map_or(String::new(), |d| format!(
+                    ": run the same command with --store {} to resume",
+                    d.display()
+                ))
+            ),
+        }),
+        Err(e) => {
+            let _ = store.set_status(job, &JobStatus::Failed(e.to_string()));
+            Err(CliError {
+                code: 1,
+                message: e.to_string(),
+            })
+        }
+    }
+}
+
+fn progress_bar(budget: u64) -> ProgressBar {
+    let bar = ProgressBar::new(budget);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} runs [{elapsed_precise}<{eta_precise}] {msg}",
+        )
+        .expect("static template"),
+    );
+    bar
+}
+
+/// Evaluates the best design on `--assess` fresh seeds (a stream the design never uses).
+fn assess(
+    args: &DesignArgs,
+    spec: &JobSpec,
+    result: &crate::optimizer::DesignResult,
+) -> Result<Option<Assessment>, CliError> {
+    let Some(best) = result.elites.first() else {
+        return Ok(None);
+    };
+    if args.assess == 0 {
+        return Ok(None);
+    }
+    let keys: Vec<EvalKey> = (0..args.assess)
+        .map(|i| EvalKey {
+            control: best.control.clone(),
+            mission: spec.mission,
+            model: spec.model,
+            seed: derive_run_seed(spec.seed ^ 0xA55E_55ED_0000_0000, u64::from(i)),
+        })
+        .collect();
+    let pool = thread_pool(args.threads)?;
+    let scores: Result<Vec<f64>, String> = pool.install(|| {
+        keys.par_iter()
+            .map(|k| evaluate(k).map(|e| e.score).map_err(|e| e.to_string()))
+            .collect()
+    });
+    let scores = scores.map_err(|e| CliError {
+        code: 1,
+        message: e,
+    })?;
+    let summary = Summary::of(&scores).expect("at least one seed");
+    Ok(Some(Assessment {
+        seeds: args.assess,
+        scores,
+        summary,
+    }))
+}
+
+fn print_text(r: &Report) {
+    println!(
+        "{} design on {} ({} robots, {} s): {} of {} runs, seed {}, {:.1} s ({} simulated now, {} from the store)",
+        r.method,
+        r.mission,
+        r.robots,
+        r.duration_s,
+        r.budget_used,
+        r.budget,
+        r.seed,
+        r.wall_time_s,
+        r.simulated_now,
+        r.reused_from_store
+    );
+    println!("best: {}", r.best);
+    println!(
+        "mean over its {} race runs: {:.4}",
+        r.best_race_runs, r.best_race_mean
+    );
+    if let Some(a) = &r.assessment {
+        let s = &a.summary;
+        println!(
+            "assessment on {} fresh seeds: mean {:.4}  sd {:.4}  median {:.4}  q1 {:.4}  q3 {:.4}",
+            a.seeds, s.mean, s.sd, s.median, s.q1, s.q3
+        );
+    }
+    for (k, e) in r.elites.iter().enumerate().skip(1) {
+        println!(
+            "elite {k}: {:.4} over {} runs: {}",
+            e.race_mean, e.race_runs, e.fsm
+        );
+    }
+}

@@ -1,0 +1,576 @@
+//! Iterated racing (irace's outer loop) as a deterministic ask/tell [`Optimizer`]: per
+//! iteration, the budget and number of configurations, sampling (uniform first, then from the
+//! elites' models, with the soft restart), one elitist race over (instance, seed) pairs, elite
+//! selection. Every random draw comes from one stream seeded by the job seed, so the same seed and
+//! the same scores give the same batches in the same order.
+
+use super::UniformSource;
+use super::budget::{
+    EliteCarry, MAX_CONFIGURATIONS_PER_RACE, RaceSizing, budget_per_iteration, effective_mu,
+    min_survival, nb_iterations, plan_nb_configurations,
+};
+use super::budget_checks::{first_tests_affordable, minimum_budget, minimum_budget_1_07};
+use super::model::{Model, sample_allowed, similar};
+use super::model_factors::parent_weights;
+use super::race::{Race, RaceSettings, RaceStep};
+use super::stat_test::{TestOptions, TestType};
+use super::two_alive::TwoAliveRule;
+use crate::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
+use crate::space::{Configuration, ParamSpace};
+use sim_core::ControlSoftware;
+use sim_core::rng::{Rng, Stream};
+use std::collections::BTreeMap;
+
+/// Options of iterated racing; the default is the AutoMoDe-compatible profile (irace 3.x).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RacingOptions {
+    /// Elitist racing (irace >= 2.0); `false` gives irace 1.x behaviour.
+    pub elitist: bool,
+    /// New pairs placed before the old ones in elitist races.
+    pub elitist_new_instances: u64,
+    /// Tests without elimination that stop an elitist race (0 = no limit).
+    pub elitist_limit: u32,
+    /// Pairs before the first test.
+    pub first_test: u64,
+    /// Pairs between tests.
+    pub each_test: u64,
+    /// irace's mu.
+    pub mu: u64,
+    /// Confidence level of the tests.
+    pub confidence: f64,
+    /// Statistical test: "F-test", "t-test", "t-test-bonferroni" or "t-test-holm".
+    pub test: TestKind,
+    /// Soft restart when configurations become too similar.
+    pub soft_restart: bool,
+    /// Cap on configurations per race (1024 in irace >= 2.2); `None` = no cap.
+    pub max_configurations: Option<u64>,
+}
+
+/// The statistical test of the races.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum TestKind {
+    /// Friedman with Conover's post-hoc (irace's default).
+    FTest,
+    /// Paired t-tests against the best.
+    TTest,
+    /// Paired t-tests with Bonferroni's correction.
+    TTestBonferroni,
+    /// Paired t-tests with Holm's correction.
+    TTestHolm,
+}
+
+impl Default for RacingOptions {
+    fn default() -> Self {
+        RacingOptions {
+            elitist: true,
+            elitist_new_instances: 1,
+            elitist_limit: 2,
+            first_test: 5,
+            each_test: 1,
+            mu: 5,
+            confidence: 0.95,
+            test: TestKind::FTest,
+            soft_restart: true,
+            max_configurations: Some(MAX_CONFIGURATIONS_PER_RACE),
+        }
+    }
+}
+
+impl RacingOptions {
+    fn test_options(&self) -> TestOptions {
+        let test_type = match self.test {
+            TestKind::FTest => TestType::FTest,
+            TestKind::TTest => TestType::TTest,
+            TestKind::TTestBonferroni => TestType::TTestBonferroni,
+            TestKind::TTestHolm => TestType::TTestHolm,
+        };
+        TestOptions {
+            test_type,
+            confidence: self.confidence,
+            two_alive: TwoAliveRule::Classic,
+        }
+    }
+
+    /// The smallest budget irace accepts for a space with `n_param` non-fixed parameters.
+    pub fn minimum_budget(&self, n_param: usize) -> u64 {
+        let n_min = min_survival(n_param, 0);
+        let n_iter = nb_iterations(n_param, 0);
+        let mu = effective_mu(self.mu, self.first_test, 1);
+        if self.elitist {
+            minimum_budget(
+                n_min,
+                n_iter,
+                mu,
+                self.each_test,
+                Some(self.elitist_new_instances),
+            )
+        } else {
+            minimum_budget_1_07(n_min, n_iter, mu, self.first_test).max(minimum_budget(
+                n_min,
+                n_iter,
+                mu,
+                self.each_test,
+                None,
+            ))
+        }
+    }
+}
+
+struct Src<'a>(&'a mut Rng);
+
+impl UniformSource for Src<'_> {
+    fn uniform(&mut self) -> f64 {
+        self.0.uniform()
+    }
+}
+
+/// Turns a sampled configuration into the control software a robot runs.
+pub type Decoder = fn(&ParamSpace, &Configuration) -> Result<(ControlSoftware, String), String>;
+
+#[derive(Debug, Clone)]
+struct Known {
+    config: Configuration,
+    candidate: Candidate,
+    parent: Option<u64>,
+}
+
+#[derive(Debug, Clone)]
+struct Racing {
+    race: Race,
+    /// Candidate id of each column.
+    columns: Vec<u64>,
+    /// Pair index (into `seeds`) of each race position.
+    pairs: Vec<usize>,
+}
+
+/// The iterated racing optimizer.
+pub struct IteratedRacing {
+    space: ParamSpace,
+    decode: Decoder,
+    options: RacingOptions,
+    rng: Rng,
+    budget: u64,
+    remaining: u64,
+    n_iter: u64,
+    n_min: u64,
+    mu: u64,
+    new_instances: u64,
+    j: u64,
+    seeds: Vec<u64>,
+    seen: usize,
+    known: Vec<Known>,
+    announced: usize,
+    /// Costs (negated scores) by (pair index, candidate id).
+    costs: BTreeMap<(usize, u64), f64>,
+    /// Sum of scores and number of runs by candidate id.
+    totals: BTreeMap<u64, (f64, u64)>,
+    elites: Vec<u64>,
+    models: BTreeMap<u64, Model>,
+    racing: Option<Racing>,
+    done: Option<DesignResult>,
+}
+
+impl IteratedRacing {
+    /// A design over `space` with `budget` runs, seeded by `seed`. Fails, naming the minimum,
+    /// when the budget is below irace's minimum for this space.
+    pub fn new(
+        space: ParamSpace,
+        decode: Decoder,
+        options: RacingOptions,
+        budget: u64,
+        seed: u64,
+    ) -> Result<Self, String> {
+        let n_param = space.non_fixed_count().max(1);
+        let minimum = options.minimum_budget(n_param);
+        if budget < minimum {
+            return Err(format!(
+                "budget {budget} is below irace's minimum of {minimum} runs for {n_param} parameters"
+            ));
+        }
+        let n_min = min_survival(n_param, 0);
+        let mut rng = Rng::stream(seed, Stream::Model, 0x1ACE);
+        let pairs = budget.div_ceil(n_min) as usize;
+        let seeds = (0..pairs).map(|_| draw_seed(&mut rng)).collect();
+        Ok(IteratedRacing {
+            decode,
+            n_iter: nb_iterations(n_param, 0),
+            mu: effective_mu(options.mu, options.first_test, 1),
+            new_instances: options.elitist_new_instances,
+            options,
+            rng,
+            budget,
+            remaining: budget,
+            n_min,
+            j: 0,
+            seeds,
+            seen: 0,
+            known: Vec::new(),
+            announced: 0,
+            costs: BTreeMap::new(),
+            totals: BTreeMap::new(),
+            elites: Vec::new(),
+            models: BTreeMap::new(),
+            racing: None,
+            done: None,
+            space,
+        })
+    }
+
+    /// Starts the next iteration; `false` when irace's stop rules end the design.
+    fn start_iteration(&mut self) -> Result<bool, String> {
+        if self.remaining == 0 {
+            return Ok(false);
+        }
+        self.j += 1;
+        let j = self.j;
+        if j > self.n_iter {
+            self.n_iter = j;
+        }
+        let budget_j = budget_per_iteration(self.remaining, self.n_iter, j);
+        let elitist_later = self.options.elitist && j > 1;
+        let n_elites = if j > 1 { self.elites.len() as u64 } else { 0 };
+        let carry = elitist_later.then_some(EliteCarry {
+            n_elites,
+            n_old: self.seen as u64,
+            new_instances: self.new_instances,
+        });
+        let sizing = RaceSizing {
+            mu: self.mu,
+            each: self.options.each_test,
+            n_min: self.n_min,
+            cap: self.options.max_configurations,
+        };
+        let plan = plan_nb_configurations(budget_j, j, sizing, carry);
+        if plan.new_instances_disabled {
+            self.new_instances = 0;
+        }
+        let n_configurations = plan.n_configurations;
+        if n_configurations <= self.n_min || (j > 1 && n_configurations <= n_elites) {
+            return Ok(false);
+        }
+        let t_new = self.options.elitist.then_some(self.new_instances);
+        if !first_tests_affordable(n_configurations, n_elites, self.mu, t_new, budget_j) {
+            return Ok(false);
+        }
+        let n_new = n_configurations - n_elites;
+        let new = self.sample_new(n_new)?;
+        self.ensure_pairs();
+        let pairs = self.race_pairs();
+        let columns: Vec<u64> = if j > 1 {
+            self.elites.iter().copied().chain(new).collect()
+        } else {
+            new
+        };
+        let known: Vec<Vec<Option<f64>>> = pairs
+            .iter()
+            .map(|&p| {
+                columns
+                    .iter()
+                    .map(|&c| self.costs.get(&(p, c)).copied())
+                    .collect()
+            })
+            .collect();
+        let (protect, elite_safe) = if elitist_later {
+            let old = self.new_instances as usize..self.new_instances as usize + self.seen;
+            let protect = (0..columns.len())
+                .map(|c| known[old.clone()].iter().filter(|r| r[c].is_some()).count())
+                .collect();
+            (protect, old.end)
+        } else {
+            (vec![0; columns.len()], 0)
+        };
+        let settings = RaceSettings {
+            first_test: self.options.first_test as usize,
+            each_test: self.options.each_test as usize,
+            min_survivors: self.n_min as usize,
+            max_experiments: budget_j,
+            elitist: self.options.elitist,
+            elitist_limit: self.options.elitist_limit,
+            test: self.options.test_options(),
+        };
+        self.racing = Some(Racing {
+            race: Race::new(settings, known, protect, elite_safe),
+            columns,
+            pairs,
+        });
+        Ok(true)
+    }
+
+    /// Samples `n` new configurations (uniformly in the first iteration, else from the updated
+    /// models of parents drawn by rank), with the soft restart, and registers them.
+    fn sample_new(&mut self, n: u64) -> Result<Vec<u64>, String> {
+        let mut configs: Vec<(Configuration, Option<u64>)> = Vec::new();
+        if self.j == 1 {
+            for _ in 0..n {
+                configs.push((
+                    sample_allowed(&self.space, None, &mut Src(&mut self.rng))?,
+                    None,
+                ));
+            }
+        } else {
+            self.update_models(n);
+            configs = self.sample_from_models(n)?;
+            if self.options.soft_restart && self.restart_needed(&configs) {
+                configs = self.sample_from_models(n)?;
+            }
+        }
+        let mut ids = Vec::with_capacity(configs.len());
+        for (config, parent) in configs {
+            let (control, text) = (self.decode)(&self.space, &config)?;
+            let id = self.known.len() as u64;
+            self.known.push(Known {
+                config,
+                candidate: Candidate { id, control, text },
+                parent,
+            });
+            ids.push(id);
+        }
+        Ok(ids)
+    }
+
+    fn update_models(&mut self, n_new: u64) {
+        for &e in &self.elites {
+            let mut model = match self.models.get(&e) {
+                Some(m) => m.clone(),
+                None => match self.known[e as usize]
+                    .parent
+                    .and_then(|p| self.models.get(&p))
+                {
+                    Some(m) => m.clone(),
+                    None => Model::initial(&self.space, &self.known[e as usize].config),
+                },
+            };
+            model.update(
+                &self.space,
+                &self.known[e as usize].config,
+                self.j,
+                self.n_iter,
+                n_new,
+                self.options.elitist,
+            );
+            self.models.insert(e, model);
+        }
+    }
+
+    fn sample_from_models(&mut self, n: u64) -> Result<Vec<(Configuration, Option<u64>)>, String> {
+        let weights = parent_weights(self.elites.len());
+        let mut out = Vec::new();
+        for _ in 0..n {
+            let u = self.rng.uniform();
+            let mut acc = 0.0;
+            let mut k = self.elites.len() - 1;
+            for (r, w) in weights.iter().enumerate() {
+                acc += w;
+                if u < acc {
+                    k = r;
+                    break;
+                }
+            }
+            let parent = self.elites[k];
+            let config = sample_allowed(
+                &self.space,
+                self.models.get(&parent),
+                &mut Src(&mut self.rng),
+            )?;
+            out.push((config, Some(parent)));
+        }
+        Ok(out)
+    }
+
+    /// irace's soft restart: if two configurations of elites + new are similar, the models of
+    /// everything involved (a new configuration stands for its parent) are widened; the caller
+    /// then samples all new configurations again.
+    fn restart_needed(&mut self, new: &[(Configuration, Option<u64>)]) -> bool {
+        let threshold = 10f64.powi(-(self.space.digits as i32));
+        let mut pool: Vec<(&Configuration, u64)> = self
+            .elites
+            .iter()
+            .map(|&e| (&self.known[e as usize].config, e))
+            .collect();
+        pool.extend(new.iter().map(|(c, p)| (c, p.unwrap_or(0))));
+        let mut involved: Vec<u64> = Vec::new();
+        for a in 0..pool.len() {
+            for b in a + 1..pool.len() {
+                if similar(&self.space, pool[a].0, pool[b].0, threshold) {
+                    involved.push(pool[a].1);
+                    involved.push(pool[b].1);
+                }
+            }
+        }
+        involved.sort_unstable();
+        involved.dedup();
+        for id in &involved {
+            if let Some(m) = self.models.get_mut(id) {
+                m.soft_restart(&self.space, new.len() as u64);
+            }
+        }
+        !involved.is_empty()
+    }
+
+    /// Appends fresh pairs when fewer than `ceil(remaining / N_min)` unused ones remain.
+    fn ensure_pairs(&mut self) {
+        let wanted = self.remaining.div_ceil(self.n_min) as usize;
+        while self.seeds.len() - self.seen < wanted {
+            let s = draw_seed(&mut self.rng);
+            self.seeds.push(s);
+        }
+    }
+
+    /// The race's pair order: first or non-elitist race: the unused pairs in order; later
+    /// elitist races: the new pairs, then every old pair in random order, then the unused ones.
+    fn race_pairs(&mut self) -> Vec<usize> {
+        if !(self.options.elitist && self.j > 1) {
+            return (self.seen..self.seeds.len()).collect();
+        }
+        let t_new = self.new_instances as usize;
+        let mut old: Vec<usize> = (0..self.seen).collect();
+        self.rng.shuffle(&mut old);
+        (self.seen..self.seen + t_new)
+            .chain(old)
+            .chain(self.seen + t_new..self.seeds.len())
+            .collect()
+    }
+
+    fn end_race(&mut self) {
+        let racing = self.racing.take().expect("a race in progress");
+        self.remaining = self.remaining.saturating_sub(racing.race.used());
+        let processed = racing.race.position();
+        if let Some(max) = racing.pairs[..processed].iter().max() {
+            self.seen = self.seen.max(max + 1);
+        }
+        let mut elites: Vec<u64> = Vec::new();
+        for c in racing.race.ranking() {
+            let id = racing.columns[c];
+            let config = &self.known[id as usize].config;
+            if elites
+                .iter()
+                .any(|&e| &self.known[e as usize].config == config)
+            {
+                continue; // duplicate elites are dropped (irace >= 3.5)
+            }
+            elites.push(id);
+            if elites.len() as u64 >= self.n_min {
+                break;
+            }
+        }
+        if self.j == 1 {
+            for &e in &elites {
+                self.models.insert(
+                    e,
+                    Model::initial(&self.space, &self.known[e as usize].config),
+                );
+            }
+        }
+        self.elites = elites;
+    }
+
+    fn finish(&mut self) {
+        let stats: Vec<(f64, u64)> = self.elites.iter().map(|&e| self.mean_score(e)).collect();
+        self.done = Some(DesignResult {
+            elites: self
+                .elites
+                .iter()
+                .map(|&e| self.known[e as usize].candidate.clone())
+                .collect(),
+            mean_scores: stats.iter().map(|s| s.0).collect(),
+            runs: stats.iter().map(|s| s.1).collect(),
+            budget_used: self.budget - self.remaining,
+        });
+    }
+
+    fn mean_score(&self, id: u64) -> (f64, u64) {
+        match self.totals.get(&id) {
+            Some(&(sum, n)) if n > 0 => (sum / n as f64, n),
+            _ => (f64::NAN, 0),
+        }
+    }
+}
+
+/// irace's instance seeds: uniform integers in 1..=2^31 - 1.
+fn draw_seed(rng: &mut Rng) -> u64 {
+    1 + u64::from(rng.uniform_int(0, 2_147_483_647))
+}
+
+impl Optimizer for IteratedRacing {
+    fn ask(&mut self) -> Ask {
+        loop {
+            if let Some(done) = &self.done {
+                return Ask::Done(done.clone());
+            }
+            if self.racing.is_none() {
+                match self.start_iteration() {
+                    Ok(true) => {}
+                    Ok(false) => {
+                        self.finish();
+                        continue;
+                    }
+                    Err(e) => {
+                        tracing::error!(error = %e, "iteration could not start; the design ends here");
+                        self.finish();
+                        continue;
+                    }
+                }
+            }
+            let racing = self.racing.as_mut().expect("a race");
+            match racing.race.step() {
+                RaceStep::Run { position, columns } => {
+                    let seed = self.seeds[racing.pairs[position]];
+                    let tasks = columns
+                        .iter()
+                        .map(|&c| Task {
+                            candidate: racing.columns[c],
+                            seed,
+                        })
+                        .collect();
+                    let new_candidates = self.known[self.announced..]
+                        .iter()
+                        .map(|k| k.candidate.clone())
+                        .collect::<Vec<_>>();
+                    return Ask::Evaluate {
+                        new_candidates,
+                        tasks,
+                    };
+                }
+                RaceStep::Finished => self.end_race(),
+            }
+        }
+    }
+
+    fn tell(&mut self, scores: &[f64]) {
+        self.announced = self.known.len();
+        let racing = self.racing.as_mut().expect("tell after an Evaluate ask");
+        let RaceStep::Run { position, columns } = racing.race.step() else {
+            panic!("tell without a pending race step");
+        };
+        let pair = racing.pairs[position];
+        let costs: Vec<f64> = scores.iter().map(|s| -s).collect();
+        for (&c, &cost) in columns.iter().zip(&costs) {
+            let id = racing.columns[c];
+            self.costs.insert((pair, id), cost);
+            let t = self.totals.entry(id).or_insert((0.0, 0));
+            t.0 -= cost;
+            t.1 += 1;
+        }
+        racing.race.record(&costs);
+    }
+
+    fn progress(&self) -> Progress {
+        let best_mean = self.elites.first().map(|&e| self.mean_score(e).0);
+        let (step, alive) = match &self.racing {
+            Some(r) => (
+                r.race.position() as u32,
+                r.race.alive().iter().filter(|a| **a).count() as u32,
+            ),
+            None => (0, self.elites.len() as u32),
+        };
+        let in_race = self.racing.as_ref().map_or(0, |r| r.race.used());
+        Progress {
+            budget_used: self.budget - self.remaining + in_race,
+            budget: self.budget,
+            iteration: self.j as u32,
+            step,
+            alive,
+            best_mean,
+        }
+    }
+}
