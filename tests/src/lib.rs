@@ -11,3 +11,29 @@ pub fn workspace_root() -> std::path::PathBuf {
         .expect("crate has a parent")
         .to_path_buf()
 }
+
+/// Path of the `arlequin` binary of this build, building it first if needed (the end-to-end
+/// tests run the real binary as separate processes).
+pub fn arlequin_bin() -> std::path::PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    // target/<profile>/deps/<test> -> target/<profile>/arlequin
+    let profile_dir = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .expect("target profile directory");
+    let bin = profile_dir.join(format!("arlequin{}", std::env::consts::EXE_SUFFIX));
+    if !bin.exists() {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let mut cmd = std::process::Command::new(cargo);
+        cmd.args(["build", "-p", "coordinator", "--bin", "arlequin"]);
+        if profile_dir.file_name().is_some_and(|n| n == "release") {
+            cmd.arg("--release");
+        }
+        let status = cmd
+            .current_dir(workspace_root())
+            .status()
+            .expect("cargo build runs");
+        assert!(status.success(), "building arlequin failed");
+    }
+    bin
+}

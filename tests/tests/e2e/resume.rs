@@ -1,0 +1,162 @@
+//! Process-level resumption: a design killed with SIGKILL (twice) and restarted on its store
+//! ends with exactly the design and scores of an uninterrupted run with the same seed, and a
+//! second process on a store in use is refused.
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A small but real design: the smallest elitist budget for the Chocolate grammar is 1350.
+const ARGS: &[&str] = &[
+    "design",
+    "--method",
+    "chocolate",
+    "--mission",
+    "foraging",
+    "--budget",
+    "1500",
+    "--seed",
+    "11",
+    "--duration",
+    "20",
+    "--robots",
+    "10",
+    "--assess",
+    "5",
+    "--threads",
+    "2",
+    "--json",
+];
+
+fn design(store: &std::path::Path) -> serde_json::Value {
+    let out = Command::new(tests::arlequin_bin())
+        .args(ARGS)
+        .arg("--store")
+        .arg(store)
+        .output()
+        .expect("arlequin runs");
+    assert!(
+        out.status.success(),
+        "design failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON report")
+}
+
+/// Starts a design and kills it with SIGKILL after `after`.
+fn killed_design(store: &std::path::Path, after: Duration) {
+    let mut child = Command::new(tests::arlequin_bin())
+        .args(ARGS)
+        .arg("--store")
+        .arg(store)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("arlequin starts");
+    let started = Instant::now();
+    while started.elapsed() < after {
+        if child.try_wait().expect("child status").is_some() {
+            return; // finished before the kill: still a valid (uninterrupted) case
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().expect("SIGKILL");
+    child.wait().expect("reaped");
+}
+
+fn stable(report: &serde_json::Value) -> serde_json::Value {
+    // Everything that defines the design; timing and how much came from the store differ.
+    serde_json::json!({
+        "best": report["best"],
+        "best_race_mean": report["best_race_mean"],
+        "best_race_runs": report["best_race_runs"],
+        "elites": report["elites"],
+        "assessment": report["assessment"],
+        "budget_used": report["budget_used"],
+    })
+}
+
+#[test]
+fn a_design_killed_twice_resumes_to_the_uninterrupted_result() {
+    let base = tempfile::tempdir().expect("temp dir");
+    let reference = design(&base.path().join("reference"));
+    assert_eq!(
+        reference["reused_from_store"].as_u64().map(|r| r < 1500),
+        Some(true)
+    );
+    let total = reference["simulated_now"].as_u64().expect("count");
+
+    let store = base.path().join("killed");
+    killed_design(&store, Duration::from_millis(1500));
+    killed_design(&store, Duration::from_millis(1500));
+    let resumed = design(&store);
+    assert_eq!(
+        stable(&resumed),
+        stable(&reference),
+        "same design and scores as the uninterrupted run"
+    );
+    // Nothing flushed was simulated again: the last process simulated only what was missing.
+    let last = resumed["simulated_now"].as_u64().expect("count");
+    assert!(
+        last < total,
+        "the restart reused stored evaluations ({last} of {total} simulated again)"
+    );
+
+    // Resuming a finished design simulates nothing and reports the same result.
+    let again = design(&store);
+    assert_eq!(again["simulated_now"].as_u64(), Some(0));
+    assert_eq!(stable(&again), stable(&reference));
+}
+
+#[test]
+fn a_second_process_on_the_same_store_is_refused() {
+    let base = tempfile::tempdir().expect("temp dir");
+    let store = base.path().join("busy");
+    let mut first = Command::new(tests::arlequin_bin())
+        .args(ARGS)
+        .arg("--store")
+        .arg(&store)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("arlequin starts");
+    // Wait until the first process has created the store.
+    let started = Instant::now();
+    while !store.join("arlequin.lock").exists() && started.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(200));
+    let second = Command::new(tests::arlequin_bin())
+        .args(ARGS)
+        .arg("--store")
+        .arg(&store)
+        .output()
+        .expect("runs");
+    let _ = first.kill();
+    let _ = first.wait();
+    assert_eq!(
+        second.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert!(err.contains("in use"), "{err}");
+}
+
+#[test]
+fn a_store_of_another_design_is_refused_and_left_untouched() {
+    let base = tempfile::tempdir().expect("temp dir");
+    let store = base.path().join("other");
+    design(&store);
+    let out = Command::new(tests::arlequin_bin())
+        .args(ARGS.iter().map(|a| if *a == "11" { "12" } else { a }))
+        .arg("--store")
+        .arg(&store)
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("different design"), "{err}");
+    // The original design is still there and complete.
+    assert_eq!(design(&store)["simulated_now"].as_u64(), Some(0));
+}
