@@ -40,6 +40,12 @@ pub struct BenchArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Measure the design loop's overhead instead: a Chocolate design with a trivial evaluator.
+    #[arg(long)]
+    optimizer: bool,
+    /// Budget of the `--optimizer` design.
+    #[arg(long, default_value_t = 200_000)]
+    budget: u64,
 }
 
 /// One measured configuration.
@@ -60,6 +66,9 @@ pub struct Row {
 
 /// Runs the command.
 pub fn run(args: BenchArgs) -> Result<(), CliError> {
+    if args.optimizer {
+        return super::bench_design::run(args.budget, args.json);
+    }
     let missions: Vec<MissionId> = match &args.mission {
         Some(m) => vec![MissionId::from_name(m).map_err(CliError::usage)?],
         None => MISSIONS.iter().map(|m| m.id).collect(),

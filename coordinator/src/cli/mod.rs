@@ -2,6 +2,7 @@
 //! exit-code policy (0 success, 1 failure, 2 bad input).
 
 mod bench;
+mod bench_design;
 mod design;
 mod eval;
 mod missions;
