@@ -1,0 +1,420 @@
+//! The job engine: one loop that drives any optimizer with a store and an evaluator
+//! (DESIGN.md §3-4): ask -> look the tasks up in the store -> evaluate only the missing keys ->
+//! record each result as it arrives -> tell.
+//!
+//! Resumption is the same loop: call [`run`] again on the same store with a fresh optimizer
+//! built from the same spec. Every ask is then answered from the store (replay) until the first
+//! missing key, and the job continues live. Correctness relies only on the optimizer being
+//! deterministic and on evaluations being pure; nothing else is checkpointed.
+//!
+//! Durability: arriving results are written in one `apply_batch` and flushed at most every
+//! [`FLUSH_INTERVAL`] and at the end of each batch. A result is durable once flushed; one lost
+//! before that is simply computed again after a restart.
+
+use crate::evaluator::{EvalResult, Evaluator, EvaluatorError};
+use crate::optimizer::{Ask, DesignResult, Optimizer, Progress, Task};
+use crate::store::{JobStatus, Store, StoreError, StoredKey};
+use serde::{Deserialize, Serialize};
+use sim_core::{ControlSoftware, EvalKey, Evaluation, MODEL_VERSION, MissionSpec, ModelParams};
+use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+use tokio::sync::mpsc::{UnboundedReceiver, unbounded_channel};
+use tokio::time::Instant;
+
+/// Longest time an arrived result waits before it is written and flushed.
+pub const FLUSH_INTERVAL: Duration = Duration::from_millis(200);
+
+/// What a job is asked to do: everything its optimizer is built from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobSpec {
+    /// The design method (`chocolate`, `evostick`, `arlequin`).
+    pub method: String,
+    /// The mission every candidate is evaluated on.
+    pub mission: MissionSpec,
+    /// The design model.
+    pub model: ModelParams,
+    /// Simulation budget.
+    pub budget: u64,
+    /// The job's seed (the optimizer's only source of randomness).
+    pub seed: u64,
+    /// Method-specific options, opaque to the engine and the store.
+    pub options: serde_json::Value,
+}
+
+/// A finished run of the engine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EngineOutcome {
+    /// The design result.
+    pub result: DesignResult,
+    /// Simulations run by this call (each distinct missing key once).
+    pub evaluated: u64,
+    /// Tasks answered without simulating: from the store, or from an identical key of the
+    /// same batch. `evaluated + reused` is the number of tasks asked.
+    pub reused: u64,
+}
+
+/// Why a run stopped without a result.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// The store failed.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// No such job.
+    #[error("job {0} not found in the store")]
+    JobNotFound(u64),
+    /// The spec given differs from the one the job was created with.
+    #[error("job {0} was created with a different spec; resume it with its own spec")]
+    SpecMismatch(u64),
+    /// The spec cannot be evaluated. The job is marked failed.
+    #[error("invalid job spec: {0}")]
+    InvalidSpec(String),
+    /// The optimizer asked for a candidate it never announced (an optimizer bug). The job is
+    /// marked failed.
+    #[error("the optimizer asked for candidate {0}, which it never announced")]
+    UnknownCandidate(u64),
+    /// A task cannot be evaluated, or its evaluation is not a usable score (a bug or a bad
+    /// spec; such a score never reaches the optimizer). The job is marked failed.
+    #[error("candidate {candidate} on seed {seed}: {message}")]
+    InvalidTask {
+        /// The candidate id.
+        candidate: u64,
+        /// The seed.
+        seed: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// The evaluator could not finish a batch. The job stays running (resumable).
+    #[error(transparent)]
+    Evaluator(#[from] EvaluatorError),
+    /// Cancelled through the flag; everything evaluated is flushed. The job is marked
+    /// cancelled (resumable).
+    #[error("job cancelled")]
+    Cancelled,
+}
+
+impl EngineError {
+    fn fails_job(&self) -> bool {
+        matches!(
+            self,
+            EngineError::InvalidSpec(_)
+                | EngineError::UnknownCandidate(_)
+                | EngineError::InvalidTask { .. }
+                | EngineError::Store(StoreError::CandidateConflict { .. })
+        )
+    }
+}
+
+/// Runs (or resumes) job `job_id` of `store` to its end.
+///
+/// `optimizer` must be freshly built from `spec`, which must equal the job's stored spec. The
+/// loop checks `cancel` between batches. `on_progress` is called after each batch with the
+/// optimizer's counters, and about every [`FLUSH_INTERVAL`] during a batch with `budget_used`
+/// advanced by the tasks answered so far.
+pub async fn run<O: Optimizer, E: Evaluator>(
+    job_id: u64,
+    spec: &JobSpec,
+    mut optimizer: O,
+    store: &Store,
+    evaluator: &E,
+    cancel: &AtomicBool,
+    mut on_progress: impl FnMut(&Progress),
+) -> Result<EngineOutcome, EngineError> {
+    let job = store.job(job_id)?.ok_or(EngineError::JobNotFound(job_id))?;
+    if job.spec != *spec {
+        return Err(EngineError::SpecMismatch(job_id));
+    }
+    // A finished job is replayed (every answer from the store) but stays finished.
+    let finished = job.status == JobStatus::Finished;
+    if !finished && job.status != JobStatus::Running {
+        store.set_status(job_id, &JobStatus::Running)?;
+    }
+    let mut engine = Engine {
+        job: job_id,
+        spec,
+        store,
+        candidates: HashMap::new(),
+        evaluated: 0,
+        reused: 0,
+    };
+    let outcome = engine.drive(&mut optimizer, evaluator, cancel, &mut on_progress);
+    match outcome.await {
+        Ok(result) => Ok(EngineOutcome {
+            result,
+            evaluated: engine.evaluated,
+            reused: engine.reused,
+        }),
+        Err(e) => {
+            let status = match &e {
+                _ if finished => None,
+                EngineError::Cancelled => Some(JobStatus::Cancelled),
+                e if e.fails_job() => Some(JobStatus::Failed(e.to_string())),
+                _ => None,
+            };
+            // Best effort: the error being returned matters more than a failure to record it.
+            if let Some(status) = status
+                && let Err(store_error) = store.set_status(job_id, &status)
+            {
+                tracing::warn!(job = job_id, %store_error, "cannot record the job status");
+            }
+            if let Err(store_error) = store.flush_async().await {
+                tracing::warn!(job = job_id, %store_error, "cannot flush the store");
+            }
+            Err(e)
+        }
+    }
+}
+
+/// A distinct missing key of a batch and the tasks waiting for it.
+struct Missing {
+    stored: StoredKey,
+    key: EvalKey,
+    task: Task,
+    tasks: Vec<usize>,
+}
+
+struct Engine<'a> {
+    job: u64,
+    spec: &'a JobSpec,
+    store: &'a Store,
+    candidates: HashMap<u64, ControlSoftware>,
+    evaluated: u64,
+    reused: u64,
+}
+
+impl Engine<'_> {
+    async fn drive<O: Optimizer, E: Evaluator>(
+        &mut self,
+        optimizer: &mut O,
+        evaluator: &E,
+        cancel: &AtomicBool,
+        on_progress: &mut impl FnMut(&Progress),
+    ) -> Result<DesignResult, EngineError> {
+        self.spec
+            .mission
+            .validate()
+            .map_err(EngineError::InvalidSpec)?;
+        self.spec
+            .model
+            .validate()
+            .map_err(EngineError::InvalidSpec)?;
+        loop {
+            if cancel.load(Ordering::SeqCst) {
+                return Err(EngineError::Cancelled);
+            }
+            match optimizer.ask() {
+                Ask::Done(result) => {
+                    self.store.finish_job(self.job, &result)?;
+                    self.store.put_progress(self.job, &optimizer.progress())?;
+                    self.store.flush_async().await?;
+                    return Ok(result);
+                }
+                Ask::Evaluate {
+                    new_candidates,
+                    tasks,
+                } => {
+                    let wrote = self.store.put_candidates(self.job, &new_candidates)? > 0;
+                    for c in new_candidates {
+                        self.candidates.insert(c.id, c.control);
+                    }
+                    let base = optimizer.progress();
+                    let scores = self.batch(&tasks, evaluator, &base, on_progress, wrote);
+                    let scores = scores.await?;
+                    optimizer.tell(&scores);
+                    let progress = optimizer.progress();
+                    self.store.put_progress(self.job, &progress)?;
+                    on_progress(&progress);
+                }
+            }
+        }
+    }
+
+    /// Answers one batch: from the store, then from the evaluator. Everything it wrote is
+    /// flushed when it returns `Ok` (`new_candidates`: the batch stored new candidates).
+    async fn batch<E: Evaluator>(
+        &mut self,
+        tasks: &[Task],
+        evaluator: &E,
+        base: &Progress,
+        on_progress: &mut impl FnMut(&Progress),
+        new_candidates: bool,
+    ) -> Result<Vec<f64>, EngineError> {
+        let mut scores = vec![None; tasks.len()];
+        let mut missing: Vec<Missing> = Vec::new();
+        let mut index: HashMap<StoredKey, usize> = HashMap::new();
+        for (i, task) in tasks.iter().enumerate() {
+            let control = self
+                .candidates
+                .get(&task.candidate)
+                .ok_or(EngineError::UnknownCandidate(task.candidate))?;
+            let key = EvalKey {
+                control: control.clone(),
+                mission: self.spec.mission,
+                model: self.spec.model,
+                seed: task.seed,
+            };
+            let stored = StoredKey::new(&key).map_err(|message| invalid(task, message))?;
+            if let Some(e) = self.store.evaluation(&stored)? {
+                scores[i] = Some(checked(task, Ok(e))?.score);
+                continue;
+            }
+            match index.entry(stored) {
+                Entry::Occupied(j) => missing[*j.get()].tasks.push(i),
+                Entry::Vacant(slot) => {
+                    missing.push(Missing {
+                        stored: slot.key().clone(),
+                        key,
+                        task: *task,
+                        tasks: vec![i],
+                    });
+                    slot.insert(missing.len() - 1);
+                }
+            }
+        }
+        if !missing.is_empty() {
+            let keys = missing.iter().map(|m| m.key.clone()).collect();
+            let (tx, rx) = unbounded_channel();
+            let recording = Recorder {
+                store: self.store,
+                job: self.job,
+                missing: &missing,
+                scores: &mut scores,
+                base,
+                on_progress,
+            };
+            let (evaluated, recorded) =
+                tokio::join!(evaluator.evaluate(keys, tx), recording.run(rx));
+            // The recorder has flushed every result it received (and the candidates with them).
+            self.evaluated += recorded?;
+            evaluated?;
+        } else if new_candidates {
+            self.store.flush_async().await?;
+        }
+        let scores: Vec<f64> = scores.into_iter().flatten().collect();
+        if scores.len() != tasks.len() {
+            let lost = tasks.len() - scores.len();
+            return Err(EvaluatorError(format!(
+                "the evaluator returned no result for {lost} tasks"
+            ))
+            .into());
+        }
+        self.reused += (tasks.len() - missing.len()) as u64;
+        Ok(scores)
+    }
+}
+
+/// Records the results of one batch as they arrive.
+struct Recorder<'a, P> {
+    store: &'a Store,
+    job: u64,
+    missing: &'a [Missing],
+    scores: &'a mut [Option<f64>],
+    base: &'a Progress,
+    on_progress: &'a mut P,
+}
+
+impl<P: FnMut(&Progress)> Recorder<'_, P> {
+    /// Returns the number of distinct keys recorded. Every valid result received is written
+    /// and flushed before returning, even on error.
+    async fn run(mut self, mut rx: UnboundedReceiver<EvalResult>) -> Result<u64, EngineError> {
+        let mut pending: Vec<(StoredKey, Evaluation)> = Vec::new();
+        let mut received = vec![false; self.missing.len()];
+        let mut count = 0;
+        let mut last_commit = Instant::now();
+        let outcome = loop {
+            let next = if pending.is_empty() {
+                rx.recv().await
+            } else {
+                match tokio::time::timeout_at(last_commit + FLUSH_INTERVAL, rx.recv()).await {
+                    Ok(next) => next,
+                    Err(_elapsed) => {
+                        self.commit(&mut pending).await?;
+                        last_commit = Instant::now();
+                        continue;
+                    }
+                }
+            };
+            let Some((i, result)) = next else {
+                break Ok(());
+            };
+            let Some(m) = self.missing.get(i) else {
+                let n = self.missing.len();
+                break Err(
+                    EvaluatorError(format!("result index {i} outside a batch of {n}")).into(),
+                );
+            };
+            if std::mem::replace(&mut received[i], true) {
+                continue; // a duplicate (at-least-once delivery)
+            }
+            let evaluation = match checked(&m.task, result) {
+                Ok(e) => e,
+                Err(e) => break Err(e),
+            };
+            count += 1;
+            for &t in &m.tasks {
+                self.scores[t] = Some(evaluation.score);
+            }
+            pending.push((m.stored.clone(), evaluation));
+            if last_commit.elapsed() >= FLUSH_INTERVAL {
+                self.commit(&mut pending).await?;
+                last_commit = Instant::now();
+            }
+        };
+        drop(rx); // lets the evaluator skip what is left after an error
+        self.commit(&mut pending).await?;
+        outcome.map(|()| count)
+    }
+
+    /// Writes and flushes the pending results, then reports progress.
+    async fn commit(
+        &mut self,
+        pending: &mut Vec<(StoredKey, Evaluation)>,
+    ) -> Result<(), EngineError> {
+        if pending.is_empty() {
+            return Ok(());
+        }
+        self.store.put_evaluations(self.job, pending)?;
+        self.store.flush_async().await?;
+        pending.clear();
+        let answered = self.scores.iter().filter(|s| s.is_some()).count() as u64;
+        let progress = Progress {
+            budget_used: self.base.budget_used + answered,
+            ..self.base.clone()
+        };
+        (self.on_progress)(&progress);
+        Ok(())
+    }
+}
+
+fn invalid(task: &Task, message: impl Into<String>) -> EngineError {
+    EngineError::InvalidTask {
+        candidate: task.candidate,
+        seed: task.seed,
+        message: message.into(),
+    }
+}
+
+/// Refuses an evaluation error, a non-finite score and a result of another model version.
+fn checked(
+    task: &Task,
+    result: Result<Evaluation, sim_core::EvalError>,
+) -> Result<Evaluation, EngineError> {
+    let e = result.map_err(|e| invalid(task, format!("evaluation failed: {e}")))?;
+    if !e.score.is_finite() {
+        return Err(invalid(
+            task,
+            format!("the evaluation returned a non-finite score ({})", e.score),
+        ));
+    }
+    if e.model_version != MODEL_VERSION {
+        return Err(invalid(
+            task,
+            format!(
+                "evaluated with model version {}, expected {MODEL_VERSION}",
+                e.model_version
+            ),
+        ));
+    }
+    Ok(e)
+}

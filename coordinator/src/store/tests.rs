@@ -1,0 +1,217 @@
+//! Tests of the sled store through its public API: refusal of foreign stores and records, one
+//! owner per directory, clear errors, and records that read back equal (also after reopening).
+
+use super::*;
+use crate::engine::JobSpec;
+use crate::optimizer::{Candidate, DesignResult};
+use sim_core::controllers::pfsm::parse_config;
+use sim_core::{ControlSoftware, MissionId, MissionSpec, ModelParams};
+
+fn spec() -> JobSpec {
+    JobSpec {
+        method: "chocolate".into(),
+        mission: MissionSpec {
+            ticks: 50,
+            robots: 5,
+            ..MissionSpec::new(MissionId::Foraging)
+        },
+        model: ModelParams::DESIGN,
+        budget: 100,
+        seed: 7,
+        options: serde_json::json!({ "elitist": true, "weight": 0.1 }),
+    }
+}
+
+fn candidates() -> Vec<Candidate> {
+    [
+        "--nstates 1 --s0 0 --rwm0 50",
+        "--nstates 2 --s0 0 --rwm0 5 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.03 --s1 1",
+        "--nstates 1 --s0 4 --att0 2.5",
+    ]
+    .iter()
+    .zip(0..)
+    .map(|(text, id)| Candidate {
+        id,
+        control: ControlSoftware::Fsm(parse_config(text).unwrap()),
+        text: (*text).to_owned(),
+    })
+    .collect()
+}
+
+#[test]
+fn a_store_of_another_format_version_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    drop(Store::open(dir.path()).unwrap());
+    let write_meta = |value: &[u8]| {
+        let db = sled::open(dir.path()).unwrap();
+        db.open_tree("meta")
+            .unwrap()
+            .insert("format", value)
+            .unwrap();
+        db.flush().unwrap();
+    };
+    write_meta(br#"{"format":"arlequin-store","version":99}"#);
+    let err = Store::open(dir.path()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            StoreError::FormatVersion {
+                found: 99,
+                expected: 1,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let text = err.to_string();
+    assert!(
+        text.contains("format version 99") && text.contains("format version 1"),
+        "{text}"
+    );
+    write_meta(b"garbage");
+    let err = Store::open(dir.path()).unwrap_err();
+    assert!(matches!(err, StoreError::BadFormat { .. }), "{err}");
+}
+
+#[test]
+fn a_record_of_another_version_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = Store::open(dir.path())
+        .unwrap()
+        .create_job(&spec())
+        .unwrap();
+    {
+        let db = sled::open(dir.path()).unwrap();
+        let jobs = db.open_tree("jobs").unwrap();
+        let bytes = jobs.get(job.to_be_bytes()).unwrap().unwrap();
+        let text = String::from_utf8(bytes.to_vec()).unwrap();
+        jobs.insert(
+            job.to_be_bytes(),
+            text.replacen(r#""version":1"#, r#""version":2"#, 1)
+                .as_bytes(),
+        )
+        .unwrap();
+        db.flush().unwrap();
+    }
+    let store = Store::open(dir.path()).unwrap();
+    let err = store.job(job).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            StoreError::RecordVersion {
+                what: "job",
+                found: 2,
+                expected: 1
+            }
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_store_has_one_owner_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    // flock locks belong to an open file: a second open in the same process is refused too.
+    let err = Store::open(dir.path()).unwrap_err();
+    assert!(matches!(err, StoreError::InUse { .. }), "{err}");
+    let expected = format!(
+        "store {} is in use by another process",
+        dir.path().display()
+    );
+    assert_eq!(err.to_string(), expected);
+    // sled's own lock on DIR/db refuses a raw sled open as well.
+    assert!(sled::open(dir.path()).is_err());
+    drop(store);
+    Store::open(dir.path()).unwrap();
+}
+
+#[test]
+fn an_unusable_directory_gives_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("file");
+    std::fs::write(&file, b"").unwrap();
+    let path = file.join("store");
+    let err = Store::open(&path).unwrap_err();
+    assert!(matches!(err, StoreError::Open { .. }), "{err}");
+    assert!(
+        err.to_string().contains(&path.display().to_string()),
+        "{err}"
+    );
+}
+
+#[test]
+fn records_read_back_equal() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    let spec = spec();
+    let a = store.create_job(&spec).unwrap();
+    let b = store
+        .create_job(&JobSpec {
+            seed: 5,
+            ..spec.clone()
+        })
+        .unwrap();
+    assert_eq!((a, b), (1, 2));
+    let job = store.job(a).unwrap().unwrap();
+    assert_eq!(
+        (job.id, &job.spec, &job.status),
+        (a, &spec, &JobStatus::Running)
+    );
+    assert!(job.result.is_none() && job.created_ms > 0);
+
+    let candidates = candidates();
+    assert_eq!(
+        store.put_candidates(a, &candidates).unwrap(),
+        candidates.len()
+    );
+    assert_eq!(store.put_candidates(a, &candidates).unwrap(), 0);
+    assert_eq!(store.candidates(a).unwrap(), candidates);
+    assert!(store.candidates(b).unwrap().is_empty());
+    let mut changed = candidates[1].clone();
+    changed.text.push(' ');
+    let err = store.put_candidates(a, &[changed]).unwrap_err();
+    assert!(
+        matches!(err, StoreError::CandidateConflict { job: 1, id: 1 }),
+        "{err}"
+    );
+
+    for status in [
+        JobStatus::Cancelled,
+        JobStatus::Failed("boom".into()),
+        JobStatus::Running,
+    ] {
+        store.set_status(b, &status).unwrap();
+        assert_eq!(store.job(b).unwrap().unwrap().status, status);
+    }
+    let result = DesignResult {
+        elites: candidates[..2].to_vec(),
+        mean_scores: vec![0.1 + 0.2, 1.0 / 3.0],
+        runs: vec![3, 2],
+        budget_used: 9,
+    };
+    store.finish_job(a, &result).unwrap();
+    store.flush().unwrap();
+    drop(store);
+
+    let store = Store::open(dir.path()).unwrap();
+    let job = store.job(a).unwrap().unwrap();
+    assert_eq!(
+        (job.status, job.result),
+        (JobStatus::Finished, Some(result))
+    );
+    assert_eq!(
+        store
+            .jobs()
+            .unwrap()
+            .iter()
+            .map(|j| j.id)
+            .collect::<Vec<_>>(),
+        [1, 2]
+    );
+    assert_eq!(store.candidates(a).unwrap(), candidates);
+    assert!(matches!(
+        store.set_status(7, &JobStatus::Running),
+        Err(StoreError::JobNotFound(7))
+    ));
+}
