@@ -1,5 +1,5 @@
 //! The job engine: one loop that drives any optimizer with a store and an evaluator
-//! (DESIGN.md §3-4): ask -> look the tasks up in the store -> evaluate only the missing keys ->
+//!: ask -> look the tasks up in the store -> evaluate only the missing keys ->
 //! record each result as it arrives -> tell.
 //!
 //! Resumption is the same loop: call [`run`] again on the same store with a fresh optimizer

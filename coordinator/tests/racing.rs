@@ -19,7 +19,8 @@ fn fsm(c: &Candidate) -> &FsmSpec {
 /// Rewards one-state phototaxis machines, with seed-dependent noise.
 fn objective(c: &Candidate, seed: u64) -> f64 {
     let f = fsm(c);
-    let noise = (sim_core::rng::mix64(seed ^ c.id.wrapping_mul(0x9E37)) >> 11) as f64 / (1u64 << 53) as f64;
+    let noise =
+        (sim_core::rng::mix64(seed ^ c.id.wrapping_mul(0x9E37)) >> 11) as f64 / (1u64 << 53) as f64;
     let photo = matches!(f.states[0].behaviour, BehaviourSpec::Phototaxis);
     -(f.states.len() as f64 - 1.0) + if photo { 2.0 } else { 0.0 } + 0.5 * noise
 }
@@ -31,11 +32,17 @@ fn drive(mut opt: IteratedRacing) -> (DesignResult, Vec<Vec<Task>>) {
     loop {
         match opt.ask() {
             Ask::Done(r) => return (r, batches),
-            Ask::Evaluate { new_candidates, tasks } => {
+            Ask::Evaluate {
+                new_candidates,
+                tasks,
+            } => {
                 for c in new_candidates {
                     candidates.insert(c.id, c);
                 }
-                let scores: Vec<f64> = tasks.iter().map(|t| objective(&candidates[&t.candidate], t.seed)).collect();
+                let scores: Vec<f64> = tasks
+                    .iter()
+                    .map(|t| objective(&candidates[&t.candidate], t.seed))
+                    .collect();
                 opt.tell(&scores);
                 batches.push(tasks);
             }
@@ -44,7 +51,14 @@ fn drive(mut opt: IteratedRacing) -> (DesignResult, Vec<Vec<Task>>) {
 }
 
 fn racing(budget: u64, seed: u64, options: RacingOptions) -> IteratedRacing {
-    IteratedRacing::new(grammar::chocolate(), chocolate_decoder, options, budget, seed).expect("valid design")
+    IteratedRacing::new(
+        grammar::chocolate(),
+        chocolate_decoder,
+        options,
+        budget,
+        seed,
+    )
+    .expect("valid design")
 }
 
 #[test]
@@ -86,19 +100,44 @@ fn the_same_seed_gives_the_same_design_and_another_seed_another() {
 
 #[test]
 fn racing_finds_what_the_objective_rewards() {
-    for options in [RacingOptions::default(), RacingOptions { elitist: false, ..RacingOptions::default() }] {
+    for options in [
+        RacingOptions::default(),
+        RacingOptions {
+            elitist: false,
+            ..RacingOptions::default()
+        },
+    ] {
         let (result, _) = drive(racing(6000, 5, options));
         let best = fsm(&result.elites[0]);
-        assert!(matches!(best.states[0].behaviour, BehaviourSpec::Phototaxis), "{}", result.elites[0].text);
+        assert!(
+            matches!(best.states[0].behaviour, BehaviourSpec::Phototaxis),
+            "{}",
+            result.elites[0].text
+        );
         assert!(result.mean_scores[0] > 1.5, "{:?}", result.mean_scores);
     }
 }
 
 #[test]
 fn a_budget_below_the_minimum_is_refused_with_the_minimum() {
-    let err = IteratedRacing::new(grammar::chocolate(), chocolate_decoder, RacingOptions::default(), 1349, 1)
-        .err()
-        .expect("refused");
+    let err = IteratedRacing::new(
+        grammar::chocolate(),
+        chocolate_decoder,
+        RacingOptions::default(),
+        1349,
+        1,
+    )
+    .err()
+    .expect("refused");
     assert!(err.contains("1350"), "{err}");
-    assert!(IteratedRacing::new(grammar::chocolate(), chocolate_decoder, RacingOptions::default(), 1350, 1).is_ok());
+    assert!(
+        IteratedRacing::new(
+            grammar::chocolate(),
+            chocolate_decoder,
+            RacingOptions::default(),
+            1350,
+            1
+        )
+        .is_ok()
+    );
 }

@@ -4,7 +4,7 @@
 //! published definition, unlike `StdRng`/`SmallRng`. The distributions below are written by hand
 //! rather than taken from `rand_distr` because their exact output is part of the simulation model:
 //! a crate upgrade that changed a sampling algorithm would silently change every score. They follow
-//! the reference (ARGoS) definitions where the spec names one: integer ranges map `floor(u * n)`,
+//! the reference (ARGoS) definitions where one exists: integer ranges map `floor(u * n)`,
 //! Gaussians use the polar Box-Muller method, and AutoMoDe's Bernoulli compares a 32-bit draw with
 //! `p * (2^32 - 1)`.
 

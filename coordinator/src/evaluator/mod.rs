@@ -1,4 +1,4 @@
-//! Evaluators: where the simulations of a batch of evaluation keys run (DESIGN.md §3).
+//! Evaluators: where the simulations of a batch of evaluation keys run.
 //!
 //! The engine hands an [`Evaluator`] the keys it could not answer from the store and records
 //! each result as it arrives, so a long batch is made durable progressively. Two

@@ -1,16 +1,16 @@
-//! Budget arithmetic of irace's outer loop: iterations, survivors, per-iteration budget and configurations per race with the elitist fallbacks (spec 1.1–1.3).
+//! Budget arithmetic of irace's outer loop: iterations, survivors, per-iteration budget and configurations per race with the elitist fallbacks.
 //!
-//! All counts are experiments (one target-runner call each, spec 1.7) or configurations, held
+//! All counts are experiments (one target-runner call each) or configurations, held
 //! as `u64`. Formulas that differ between irace generations are given per generation; the
 //! default names follow 4.x, which equals 2.2–3.4 when `block_size == 1` and `mu` is replaced
 //! by [`effective_mu`]. The checks made around a race (minimum budget, first-test
 //! affordability, pair counts) are in [`super::budget_checks`].
 
-/// Cap on the number of configurations of one race (irace ≥ 2.2; 1.07 has none), spec 1.3.
+/// Cap on the number of configurations of one race (irace ≥ 2.2; 1.07 has none).
 pub const MAX_CONFIGURATIONS_PER_RACE: u64 = 1024;
 
 /// `floor(2 + log2(n_param))`, the rule behind both [`nb_iterations`] and [`min_survival`]
-/// (spec 1.1).
+///.
 ///
 /// Computed exactly in integers as `2 + ilog2(n_param)`. irace refuses to run without a
 /// non-fixed parameter; `n_param == 0` is treated as 1 here (result 2).
@@ -19,7 +19,7 @@ pub fn log_rule(n_param: usize) -> u64 {
 }
 
 /// Planned number of iterations `N_iter`: [`log_rule`] of the number of **non-fixed**
-/// parameters when the `nbIterations` option is 0 (the default), else the option (spec 1.1).
+/// parameters when the `nbIterations` option is 0 (the default), else the option.
 /// It is only a planned minimum: see [`budget_per_iteration`].
 pub fn nb_iterations(n_param: usize, nb_iterations_option: u64) -> u64 {
     if nb_iterations_option == 0 {
@@ -31,7 +31,7 @@ pub fn nb_iterations(n_param: usize, nb_iterations_option: u64) -> u64 {
 
 /// Minimum number of survivors of a race `N_min` (also the number of elites): [`log_rule`] of
 /// the number of non-fixed parameters when `minNbSurvival` is 0 (the default), else the option
-/// (spec 1.1).
+///.
 pub fn min_survival(n_param: usize, min_nb_survival_option: u64) -> u64 {
     if min_nb_survival_option == 0 {
         log_rule(n_param)
@@ -41,14 +41,14 @@ pub fn min_survival(n_param: usize, min_nb_survival_option: u64) -> u64 {
 }
 
 /// The `mu` actually used: `max(mu, first_test * block_size)` (4.x adjusts mu upwards; 1.07,
-/// 2.4 and 3.4 use `max(mu, firstTest)`, which is the same with `block_size = 1`), spec 1.1.
+/// 2.4 and 3.4 use `max(mu, firstTest)`, which is the same with `block_size = 1`).
 pub fn effective_mu(mu: u64, first_test: u64, block_size: u64) -> u64 {
     mu.max(first_test * block_size)
 }
 
-/// Budget of iteration `j` (1-based): `B_j = floor(B_remaining / (N_iter - j + 1))`, spec 1.2.
+/// Budget of iteration `j` (1-based): `B_j = floor(B_remaining / (N_iter - j + 1))`.
 ///
-/// Past the plan (`j > n_iter`) irace sets `N_iter := j` (spec 1.4 rule 2), so the iteration
+/// Past the plan (`j > n_iter`) irace sets `N_iter := j`, so the iteration
 /// gets the whole remaining budget; this function applies that rule itself.
 pub fn budget_per_iteration(remaining: u64, n_iter: u64, j: u64) -> u64 {
     let j = j.max(1);
@@ -56,13 +56,13 @@ pub fn budget_per_iteration(remaining: u64, n_iter: u64, j: u64) -> u64 {
 }
 
 /// `roundUpToMultiple(x, d) = x + d - 1 - ((x - 1) mod d)`: the smallest multiple of `d` that is
-/// `>= x` (spec 1.3); 0 for `x = 0`, as R's `%%` gives. `d` must be positive.
+/// `>= x`; 0 for `x = 0`, as R's `%%` gives. `d` must be positive.
 pub fn round_up_to_multiple(x: u64, d: u64) -> u64 {
     assert!(d > 0, "round_up_to_multiple: the divisor must be positive");
     if x == 0 { 0 } else { x + d - 1 - ((x - 1) % d) }
 }
 
-/// What elitist irace carries from earlier races into a later one (spec 1.3); all zero in the
+/// What elitist irace carries from earlier races into a later one; all zero in the
 /// first race and in non-elitist irace.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct EliteCarry {
@@ -74,15 +74,14 @@ pub struct EliteCarry {
     pub new_instances: u64,
 }
 
-/// Budget saved because elite results on old pairs are reused: `nElites * nOld` (spec 1.3; an
-/// over-estimate, since an elite may not have run on every old pair).
+/// Budget saved because elite results on old pairs are reused: `nElites * nOld`.
 pub fn elite_saved_budget(carry: EliteCarry) -> u64 {
     carry.n_elites * carry.n_old
 }
 
 /// Experiments planned per configuration in iteration `j`:
 /// `n_j = max(mu + E*min(5, j), roundUpToMultiple(nOld + newInst, E))` with
-/// `E = eachTest * blockSize` (spec 1.3).
+/// `E = eachTest * blockSize`.
 pub fn experiments_per_configuration(mu: u64, each: u64, j: u64, carry: EliteCarry) -> u64 {
     let by_iteration = mu + each * j.min(5);
     let by_coverage = round_up_to_multiple(carry.n_old + carry.new_instances, each);
@@ -91,7 +90,7 @@ pub fn experiments_per_configuration(mu: u64, each: u64, j: u64, carry: EliteCar
 
 /// Number of configurations raced in iteration `j` (4.x, and 2.2–3.4 with `block_size = 1`):
 /// `N_j = min(floor((B_j + nElites*nOld) / n_j), cap)` with `n_j` from
-/// [`experiments_per_configuration`] (spec 1.3). `cap` is normally
+/// [`experiments_per_configuration`]. `cap` is normally
 /// `Some(MAX_CONFIGURATIONS_PER_RACE)`; `None` disables it. `mu` is the [`effective_mu`].
 ///
 /// With `carry = EliteCarry::default()` (first race, or non-elitist) this is the paper's
@@ -110,7 +109,7 @@ pub fn nb_configurations(
 }
 
 /// irace 1.07's count, with no cap and no eachTest:
-/// `N_j = floor(B_j / (max(mu, firstTest) + min(5, j)))` (spec 1.3, section 7).
+/// `N_j = floor(B_j / (max(mu, firstTest) + min(5, j)))`.
 pub fn nb_configurations_1_07(budget_j: u64, mu: u64, first_test: u64, j: u64) -> u64 {
     budget_j / (mu.max(first_test) + j.min(5))
 }
@@ -141,7 +140,7 @@ pub struct ConfigurationPlan {
     pub minimal_fallback: bool,
 }
 
-/// `N_j` with 4.x's elitist fallbacks (spec 1.3).
+/// `N_j` with 4.x's elitist fallbacks.
 ///
 /// `carry` is `None` for the first race and for non-elitist irace (no carry, no fallback), and
 /// `Some` for later elitist races. When the count is `<= N_min` in a later elitist race:
@@ -149,7 +148,7 @@ pub struct ConfigurationPlan {
 /// 2. if still `<= N_min`, recompute with `j := 1`, `mu := 1`, `newInst = 0` (elites and old
 ///    pairs unchanged), reporting [`ConfigurationPlan::minimal_fallback`].
 ///
-/// The result may still be `<= N_min`; then the caller stops (spec 1.4 rule 4).
+/// The result may still be `<= N_min`; then the caller stops.
 pub fn plan_nb_configurations(
     budget_j: u64,
     j: u64,
@@ -185,7 +184,7 @@ pub fn plan_nb_configurations(
     plan
 }
 
-/// What the user option `nbConfigurations` does to a computed `N_j` (spec 1.3).
+/// What the user option `nbConfigurations` does to a computed `N_j`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum UserConfigurations {
     /// Race this many configurations.
@@ -198,7 +197,7 @@ pub enum UserConfigurations {
 
 /// Applies the `nbConfigurations` option (`0` = automatic) to the computed `N_j`: the user's
 /// value replaces it when `user <= computed`; otherwise skip the iteration if
-/// `B_j < B_remaining`, else stop (spec 1.3).
+/// `B_j < B_remaining`, else stop.
 pub fn apply_user_nb_configurations(
     computed: u64,
     user_option: u64,
@@ -220,7 +219,7 @@ pub fn apply_user_nb_configurations(
 mod tests {
     use super::*;
 
-    /// AutoMoDe's Chocolate grammar: 133 non-fixed parameters, budget 200 000 (spec 1.8).
+    /// AutoMoDe's Chocolate grammar: 133 non-fixed parameters, budget 200 000.
     const AUTOMODE_PARAMS: usize = 133;
     const AUTOMODE_BUDGET: u64 = 200_000;
 

@@ -1,4 +1,4 @@
-//! Budget checks around the races: the minimum total budget, whether a race can afford its first tests, budget accounting and the number of (instance, seed) pairs (spec 1.4, 1.7, 2.1).
+//! Budget checks around the races: the minimum total budget, whether a race can afford its first tests, budget accounting and the number of (instance, seed) pairs.
 
 /// Spec 1.4 rule 6: can the race afford every configuration up to the first `mu` pairs?
 ///
@@ -19,7 +19,7 @@ pub fn first_tests_affordable(
     needed <= budget_j
 }
 
-/// Minimum total budget checked once at the start (4.x `computeMinimumBudget`, spec 1.4).
+/// Minimum total budget checked once at the start (4.x `computeMinimumBudget`).
 ///
 /// Non-elitist (`elitist_new_instances = None`): `(N_min + 1)*N_iter*(mu + 5E)`. Elitist with
 /// `T_new`: for `N_iter > 5`, `(N_min + 1)*N_iter*(mu + E + (N_iter - 5)*T_new + 5*max(E,T_new))`;
@@ -39,12 +39,12 @@ pub fn minimum_budget(
     (n_min + 1) * n_iter * per_configuration
 }
 
-/// irace 1.07's minimum budget: `(N_min + 1)*N_iter*(max(mu, firstTest) + 5)` (spec 1.4).
+/// irace 1.07's minimum budget: `(N_min + 1)*N_iter*(max(mu, firstTest) + 5)`.
 pub fn minimum_budget_1_07(n_min: u64, n_iter: u64, mu: u64, first_test: u64) -> u64 {
     (n_min + 1) * n_iter * (mu.max(first_test) + 5)
 }
 
-/// Remaining budget after a race that used `used` experiments (spec 1.7); never below 0.
+/// Remaining budget after a race that used `used` experiments; never below 0.
 pub fn remaining_after_race(remaining: u64, used: u64) -> u64 {
     remaining.saturating_sub(used)
 }
@@ -56,19 +56,19 @@ fn div_ceil(a: u64, b: u64) -> u64 {
 }
 
 /// Number of (instance, seed) pairs generated at the start: `ceiling(maxExperiments / N_min)`
-/// (spec 2.1).
+///.
 pub fn initial_pair_count(max_experiments: u64, n_min: u64) -> u64 {
     div_ceil(max_experiments, n_min)
 }
 
 /// Unused pairs wanted before a race: `ceiling(B_remaining / N_min)`; when fewer remain, more
-/// passes are appended (spec 2.1).
+/// passes are appended.
 pub fn pairs_wanted(remaining: u64, n_min: u64) -> u64 {
     div_ceil(remaining, n_min)
 }
 
 /// Passes over the instance list needed for `n_pairs` pairs: `ceiling(n / #instances)`, or 1
-/// when `deterministic` (spec 2.1).
+/// when `deterministic`.
 pub fn instance_passes(n_pairs: u64, n_instances: u64, deterministic: bool) -> u64 {
     if deterministic {
         1

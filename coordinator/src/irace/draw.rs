@@ -1,4 +1,4 @@
-//! Per-type numerical draws of irace's sampling: uniform first-iteration draws and truncated-normal draws around a parent value, on linear or log scale, for real, integer and ordinal parameters (spec 3.1, 3.4).
+//! Per-type numerical draws of irace's sampling: uniform first-iteration draws and truncated-normal draws around a parent value, on linear or log scale, for real, integer and ordinal parameters.
 //!
 //! Conditions, fixed values, categorical draws and the forbidden filter belong to the sampling
 //! model; these functions only turn (mean, σ, domain) into a value. Reals are returned
@@ -7,25 +7,25 @@
 use super::UniformSource;
 use super::tnorm;
 
-/// `U(lower, upper)` for a real parameter (spec 3.1).
+/// `U(lower, upper)` for a real parameter.
 pub fn uniform_real<U: UniformSource + ?Sized>(lower: f64, upper: f64, src: &mut U) -> f64 {
     lower + (upper - lower) * src.uniform()
 }
 
-/// `floor(U(lower, upper + 1))` clamped to `upper`, for an integer parameter (spec 3.1).
+/// `floor(U(lower, upper + 1))` clamped to `upper`, for an integer parameter.
 pub fn uniform_integer<U: UniformSource + ?Sized>(lower: i64, upper: i64, src: &mut U) -> i64 {
     let x = uniform_real(lower as f64, upper as f64 + 1.0, src);
     (x.floor() as i64).clamp(lower, upper)
 }
 
-/// A uniform pick among `m` values (categorical or ordinal), as a 0-based index (spec 3.1).
+/// A uniform pick among `m` values (categorical or ordinal), as a 0-based index.
 pub fn uniform_index<U: UniformSource + ?Sized>(m: usize, src: &mut U) -> usize {
     assert!(m > 0, "uniform_index: no value to pick");
     ((src.uniform() * m as f64) as usize).min(m - 1)
 }
 
 /// Log-scale real: `exp(U(ln lower, ln upper))`, clamped to the domain; the domain must be
-/// strictly positive (spec 3.1, 3.4).
+/// strictly positive.
 pub fn uniform_log_real<U: UniformSource + ?Sized>(lower: f64, upper: f64, src: &mut U) -> f64 {
     uniform_real(lower.ln(), upper.ln(), src)
         .exp()
@@ -33,13 +33,13 @@ pub fn uniform_log_real<U: UniformSource + ?Sized>(lower: f64, upper: f64, src: 
 }
 
 /// Log-scale integer: `floor(exp(U(ln lower, ln(upper + 1))))` clamped to `[lower, upper]`
-/// (spec 3.1, 3.4).
+///.
 pub fn uniform_log_integer<U: UniformSource + ?Sized>(lower: i64, upper: i64, src: &mut U) -> i64 {
     let x = uniform_real((lower as f64).ln(), (upper as f64 + 1.0).ln(), src).exp();
     (x.floor() as i64).clamp(lower, upper)
 }
 
-/// Real parameter around the parent value: `TN(mean, sd; lower, upper)` (spec 3.4).
+/// Real parameter around the parent value: `TN(mean, sd; lower, upper)`.
 pub fn tn_real<U: UniformSource + ?Sized>(
     mean: f64,
     sd: f64,
@@ -51,8 +51,7 @@ pub fn tn_real<U: UniformSource + ?Sized>(
 }
 
 /// Integer parameter around the parent value: `floor(TN(mean + 0.5, sd; lower, upper + 1))`
-/// clamped to `upper` (spec 3.4; the +0.5 centres the mass on the unit interval flooring to
-/// `mean`).
+/// clamped to `upper`.
 pub fn tn_integer<U: UniformSource + ?Sized>(
     mean: i64,
     sd: f64,
@@ -65,8 +64,7 @@ pub fn tn_integer<U: UniformSource + ?Sized>(
 }
 
 /// Ordinal parameter around the parent's 1-based `index` among `m` levels, irace 3.4's rule:
-/// `floor(TN(index + 0.5, sd; 1, m + 1))` clamped to `m` (spec 3.4; 4.x's
-/// `floor(TN(index, sd; 1, m))` is not followed). Returns a 1-based index.
+/// `floor(TN(index + 0.5, sd; 1, m + 1))` clamped to `m`)` is not followed). Returns a 1-based index.
 pub fn tn_ordinal<U: UniformSource + ?Sized>(
     index: usize,
     sd: f64,
@@ -92,7 +90,7 @@ pub fn from_log_unit(t: f64, lower: f64, upper_log: f64) -> f64 {
 }
 
 /// Log-scale real around the parent value: the mean mapped by [`to_log_unit`], `TN(·, sd; 0,
-/// 1)` with `sd` a fraction of the normalised domain, mapped back and clamped (spec 3.4).
+/// 1)` with `sd` a fraction of the normalised domain, mapped back and clamped.
 pub fn tn_log_real<U: UniformSource + ?Sized>(
     mean: f64,
     sd: f64,
@@ -105,7 +103,7 @@ pub fn tn_log_real<U: UniformSource + ?Sized>(
 }
 
 /// Log-scale integer around the parent value: as [`tn_log_real`] on `[lower, upper + 1]` with
-/// the mean `mean + 0.5`, then floored and clamped to `[lower, upper]` (spec 3.4).
+/// the mean `mean + 0.5`, then floored and clamped to `[lower, upper]`.
 pub fn tn_log_integer<U: UniformSource + ?Sized>(
     mean: i64,
     sd: f64,
@@ -119,7 +117,7 @@ pub fn tn_log_integer<U: UniformSource + ?Sized>(
 }
 
 /// σ of a dependent-domain parameter: `(upper - lower) * fraction`, or `None` when it is below
-/// machine ε, in which case the value is `lower` (spec 3.4).
+/// machine ε, in which case the value is `lower`.
 pub fn dependent_domain_sd(lower: f64, upper: f64, fraction: f64) -> Option<f64> {
     let sd = (upper - lower) * fraction;
     (sd >= f64::EPSILON).then_some(sd)
@@ -127,7 +125,7 @@ pub fn dependent_domain_sd(lower: f64, upper: f64, fraction: f64) -> Option<f64>
 
 /// `round(x, digits)`: to `digits` decimal places, exact halves to even as R's IEC 60559
 /// rounding. R ≥ 4 picks the closest representable candidate and can differ on exact decimal
-/// halves (spec 8.6); negligible for continuous draws.
+/// halves; negligible for continuous draws.
 pub fn round_to_digits(x: f64, digits: u32) -> f64 {
     let scale = 10f64.powi(digits as i32);
     (x * scale).round_ties_even() / scale

@@ -1,4 +1,4 @@
-//! The Friedman test with Conover's post-hoc comparison against the best, as irace's `aux2_friedman` (spec 2.4).
+//! The Friedman test with Conover's post-hoc comparison against the best, as irace's `aux2_friedman`.
 
 use statrs::distribution::{ChiSquared, ContinuousCDF, StudentsT};
 
@@ -44,7 +44,7 @@ pub struct FriedmanOutcome {
     pub alive: Vec<bool>,
 }
 
-/// Within-row average ranks (1 = lowest cost) of the cost matrix: `r[i][c]` (spec 2.4 step 1).
+/// Within-row average ranks (1 = lowest cost) of the cost matrix: `r[i][c]`.
 pub fn rank_matrix<R: AsRef<[f64]>>(costs: &[R]) -> Vec<Vec<f64>> {
     costs
         .iter()
@@ -52,7 +52,7 @@ pub fn rank_matrix<R: AsRef<[f64]>>(costs: &[R]) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// `R_c = Σ_i r[i][c]` (spec 2.4 step 2).
+/// `R_c = Σ_i r[i][c]`.
 pub fn rank_sums(ranks: &[Vec<f64>]) -> Vec<f64> {
     let k = ranks.first().map_or(0, Vec::len);
     (0..k)
@@ -60,13 +60,13 @@ pub fn rank_sums(ranks: &[Vec<f64>]) -> Vec<f64> {
         .collect()
 }
 
-/// `TIES = Σ_rows Σ_groups (t³ - t)` over groups of equal values within each row (spec 2.4
-/// step 3).
+/// `TIES = Σ_rows Σ_groups (t³ - t)` over groups of equal values within each row
+///.
 pub fn friedman_ties<R: AsRef<[f64]>>(costs: &[R]) -> f64 {
     costs.iter().map(|row| tie_term(row.as_ref())).sum()
 }
 
-/// `T = 12 Σ_c (R_c - n(k+1)/2)² / (n k (k+1) - TIES/(k-1))` (spec 2.4 step 4); NaN when the
+/// `T = 12 Σ_c (R_c - n(k+1)/2)² / (n k (k+1) - TIES/(k-1))`; NaN when the
 /// denominator is not positive (every row fully tied, giving 0/0).
 pub fn friedman_statistic(rank_sums: &[f64], n: usize, ties: f64) -> f64 {
     let k = rank_sums.len() as f64;
@@ -81,7 +81,7 @@ pub fn friedman_statistic(rank_sums: &[f64], n: usize, ties: f64) -> f64 {
     }
 }
 
-/// `P(χ²_{k-1} > T)`, the upper tail with `k - 1` degrees of freedom (spec 2.4 step 5); NaN
+/// `P(χ²_{k-1} > T)`, the upper tail with `k - 1` degrees of freedom; NaN
 /// passes through.
 pub fn friedman_p_value(statistic: f64, k: usize) -> f64 {
     if statistic.is_nan() || k < 2 {
@@ -91,13 +91,13 @@ pub fn friedman_p_value(statistic: f64, k: usize) -> f64 {
     chi2.sf(statistic)
 }
 
-/// `A = Σ_{i,c} r[i][c]²` (spec 2.4 step 6).
+/// `A = Σ_{i,c} r[i][c]²`.
 pub fn rank_square_sum(ranks: &[Vec<f64>]) -> f64 {
     ranks.iter().flatten().map(|r| r * r).sum()
 }
 
 /// Conover's critical difference on rank sums,
-/// `CD = t_{1-α/2; (n-1)(k-1)} * sqrt(2 (n A - Σ_c R_c²) / ((n-1)(k-1)))` (spec 2.4 step 6).
+/// `CD = t_{1-α/2; (n-1)(k-1)} * sqrt(2 (n A - Σ_c R_c²) / ((n-1)(k-1)))`.
 ///
 /// `None` when `(n-1)(k-1) = 0` (a single row), where the quantile is undefined.
 pub fn conover_critical_difference(
@@ -126,7 +126,7 @@ pub fn conover_critical_difference(
 
 /// Survivors of the post-hoc: walk the candidates by increasing rank sum (ties in column
 /// order), keep each while `|R_c - R_best| <= CD`, stop at the first that exceeds it and
-/// eliminate everything not kept (spec 2.4 step 6).
+/// eliminate everything not kept.
 pub fn conover_survivors(rank_sums: &[f64], best: usize, critical_difference: f64) -> Vec<bool> {
     let mut order: Vec<usize> = (0..rank_sums.len()).collect();
     order.sort_by(|&a, &b| rank_sums[a].total_cmp(&rank_sums[b]));
@@ -142,7 +142,7 @@ pub fn conover_survivors(rank_sums: &[f64], best: usize, critical_difference: f6
 }
 
 /// The Friedman test with Conover post-hoc on a cost matrix (rows = pairs, columns = alive
-/// candidates; irace minimises), as irace's `aux2_friedman` (spec 2.4).
+/// candidates; irace minimises), as irace's `aux2_friedman`.
 ///
 /// irace uses it with `k >= 3`; it is defined here for `k >= 2`. When the p-value is NaN or
 /// `>= alpha`, or there is a single row, nothing is eliminated.
@@ -189,7 +189,7 @@ mod tests {
         (a - b).abs() <= rel * b.abs().max(1e-300)
     }
 
-    /// The check matrix of spec 2.4.
+    /// The check matrix of.
     const SPEC_MATRIX: [[f64; 5]; 6] = [
         [10.0, 12.0, 11.0, 15.0, 14.0],
         [9.0, 13.0, 10.0, 16.0, 13.0],

@@ -1,22 +1,22 @@
 //! The pure numerical core of irace's iterated racing: budget arithmetic, race statistics and the truncated normal.
 //!
-//! Everything here follows `shared/spec/irace.md` (referred to as "the spec", with its section
-//! numbers) and is written from that text, not from irace's code. The functions are pure: they
+//! Everything here follows irace's published algorithm (versions 1.07 to 4.x, with the choices
+//! documented per function) and is written from its description, not from irace's code. The functions are pure: they
 //! take numbers (and, for sampling, a [`UniformSource`]) and return numbers, so the design loop
 //! that drives races, the result store and the sampling model can be built and tested on top of
 //! them without any I/O.
 //!
-//! * [`budget`]: N_iter, N_min, B_j and N_j with its elitist fallbacks (spec 1.1–1.3), and
+//! * [`budget`]: N_iter, N_min, B_j and N_j with its elitist fallbacks, and
 //!   [`budget_checks`]: the minimum budget, the first-test check, budget accounting and pair
-//!   counts (spec 1.4, 1.7, 2.1).
+//!   counts.
 //! * [`model_factors`]: the closed-form factors of the sampling model: elite weights, σ shrink,
-//!   categorical update and cap, soft-restart factors (spec 1.6, 3.2, 3.3, 3.7).
+//!   categorical update and cap, soft-restart factors.
 //! * [`stat_test`]: the per-step race test (F-test with Conover post-hoc, the two-alive Wilcoxon
-//!   rule, t-tests) and the end-of-race ranking (spec 2.4–2.7), built on [`rank`],
+//!   rule, t-tests) and the end-of-race ranking, built on [`rank`],
 //!   [`friedman`], [`wilcoxon`], [`two_alive`] and [`ttest`].
-//! * [`tnorm`]: the truncated normal law and Robert's (1995) rejection sampler (spec 3.4).
+//! * [`tnorm`]: the truncated normal law and Robert's (1995) rejection sampler.
 //! * [`draw`]: per-type numerical draws (uniform and model-based, log scale, ordinal) built on
-//!   [`tnorm`] (spec 3.1, 3.4).
+//!   [`tnorm`].
 //!
 //! Cost matrices are slices of rows: one row per (instance, seed) pair, one column per alive
 //! candidate. irace minimises cost.
@@ -76,7 +76,7 @@ pub enum StatTestError {
         /// Minimum number of columns the test needs.
         min: usize,
     },
-    /// A cost is NaN or infinite (+Inf results are rejected before any test, spec 2.8).
+    /// A cost is NaN or infinite (+Inf results are rejected before any test).
     NonFinite {
         /// Row of the value.
         row: usize,

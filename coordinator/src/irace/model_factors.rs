@@ -1,47 +1,47 @@
-//! Closed-form factors of irace's sampling model: parent weights of the elites, initial σ, σ shrink, categorical update and cap, and the soft-restart factors (spec 1.6, 3.2, 3.3, 3.7).
+//! Closed-form factors of irace's sampling model: parent weights of the elites, initial σ, σ shrink, categorical update and cap, and the soft-restart factors.
 
 /// Parent-selection weights of `k` elites ranked 1..k (best first):
-/// `w_r = (k - r + 1) / (k(k + 1)/2)`; linear, summing to 1 (spec 1.6).
+/// `w_r = (k - r + 1) / (k(k + 1)/2)`; linear, summing to 1.
 pub fn parent_weights(k: usize) -> Vec<f64> {
     let total = (k * (k + 1)) as f64 / 2.0;
     (1..=k).map(|r| (k - r + 1) as f64 / total).collect()
 }
 
 /// Initial σ of an `i` or `r` parameter on a linear, fixed domain: `(upper - lower)/2`
-/// (spec 3.2).
+///.
 pub fn initial_sd_numeric(lower: f64, upper: f64) -> f64 {
     (upper - lower) / 2.0
 }
 
 /// Initial σ of an ordinal parameter with `m` levels, on the index scale: `(m - 1)/2`
-/// (spec 3.2).
+///.
 pub fn initial_sd_ordinal(m: usize) -> f64 {
     (m as f64 - 1.0) / 2.0
 }
 
 /// Initial σ of a log-scale or dependent-domain parameter, as a fraction of the (normalised
-/// or dependent) domain width (spec 3.2).
+/// or dependent) domain width.
 pub const INITIAL_SD_FRACTION: f64 = 0.5;
 
 /// Per-iteration shrink factor of a numerical σ: `(1/N_new)^(1/N_param)` with `N_new` the
 /// number of configurations about to be sampled and `N_param` the non-fixed parameter count
-/// (spec 3.3).
+///.
 pub fn sd_shrink_factor(n_new: u64, n_param: usize) -> f64 {
     (1.0 / n_new as f64).powf(1.0 / n_param as f64)
 }
 
-/// `σ := σ (1/N_new)^(1/N_param)` (spec 3.3).
+/// `σ := σ (1/N_new)^(1/N_param)`.
 pub fn shrink_sd(sd: f64, n_new: u64, n_param: usize) -> f64 {
     sd * sd_shrink_factor(n_new, n_param)
 }
 
 /// The weight moved to the elite's own categorical value in iteration `j`: `(j - 1)/N_iter`,
-/// with `N_iter` the current planned number of iterations (spec 3.3).
+/// with `N_iter` the current planned number of iterations.
 pub fn categorical_increment(j: u64, n_iter: u64) -> f64 {
     (j.saturating_sub(1)) as f64 / n_iter as f64
 }
 
-/// Elitist cap on each categorical probability: `0.2^(1/N_param)` (irace 3.x/4.x, spec 3.3).
+/// Elitist cap on each categorical probability: `0.2^(1/N_param)` (irace 3.x/4.x).
 pub fn categorical_cap(n_param: usize) -> f64 {
     0.2f64.powf(1.0 / n_param as f64)
 }
@@ -52,7 +52,7 @@ fn normalise(p: &mut [f64]) {
     p.iter_mut().for_each(|x| *x /= total);
 }
 
-/// Categorical update of spec 3.3: `p := p (1 - inc)`, `p[value] += inc` with `inc =`
+/// Categorical update of.3: `p := p (1 - inc)`, `p[value] += inc` with `inc =`
 /// [`categorical_increment`]`(j, n_iter)`, normalise; then, when `cap = Some(c)` (elitist
 /// irace, `c =` [`categorical_cap`]), cap each entry at `c` and normalise once more.
 pub fn update_categorical(p: &mut [f64], value: usize, j: u64, n_iter: u64, cap: Option<f64>) {
@@ -67,7 +67,7 @@ pub fn update_categorical(p: &mut [f64], value: usize, j: u64, n_iter: u64, cap:
 }
 
 /// Soft restart of a numerical σ: `min(σ N_new^(2/N_param), σ0 (1/N_new)^(1/N_param))` with
-/// `σ0` the initial σ (spec 3.7).
+/// `σ0` the initial σ.
 pub fn soft_restart_sd(sd: f64, sd0: f64, n_new: u64, n_param: usize) -> f64 {
     let n = n_new as f64;
     let widened = sd * n.powf(2.0 / n_param as f64);
@@ -75,7 +75,7 @@ pub fn soft_restart_sd(sd: f64, sd0: f64, n_new: u64, n_param: usize) -> f64 {
 }
 
 /// Soft restart of categorical probabilities: `p := 0.9 p + 0.1 max(p)`, then normalise
-/// (spec 3.7).
+///.
 pub fn soft_restart_probabilities(p: &mut [f64]) {
     let max = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     p.iter_mut().for_each(|x| *x = 0.9 * *x + 0.1 * max);

@@ -1,4 +1,4 @@
-//! The statistical test of one race step (F-test / two-alive Wilcoxon / t-tests) and the ranking at the end of a race (spec 2.4–2.7).
+//! The statistical test of one race step (F-test / two-alive Wilcoxon / t-tests) and the ranking at the end of a race.
 
 use super::friedman::{FriedmanOutcome, friedman_test};
 use super::rank::{average_ranks, mean};
@@ -6,7 +6,7 @@ use super::ttest::{PAdjust, TTestOutcome, t_test_race};
 use super::two_alive::{TwoAliveOutcome, TwoAliveRule, two_alive_test};
 use super::{StatTestError, check_matrix};
 
-/// irace's `testType` (spec 2.6, 4.2).
+/// irace's `testType`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TestType {
     /// "F-test": Friedman with Conover post-hoc, the two-alive rule with two candidates.
@@ -107,7 +107,7 @@ pub struct RaceTestOutcome {
 }
 
 /// One race step's statistical test on the cost matrix `costs` (rows = pairs 1..t, all
-/// complete; columns = the alive candidates; irace minimises), spec 2.3–2.6.
+/// complete; columns = the alive candidates; irace minimises).
 ///
 /// F-test: [`friedman_test`] for `k >= 3`, [`two_alive_test`] for `k = 2`. t-tests:
 /// [`t_test_race`]. With one candidate nothing is tested.
@@ -172,7 +172,7 @@ pub fn race_test<R: AsRef<[f64]>>(
     })
 }
 
-/// How candidates with the same number of results are ordered at the end of a race (spec 2.7).
+/// How candidates with the same number of results are ordered at the end of a race.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RankingMethod {
     /// Friedman rank sums over the rows complete for the group (F-test).

@@ -1,4 +1,4 @@
-//! The truncated normal law and the rejection sampler (Robert 1995) irace uses for numerical parameters (spec 3.4).
+//! The truncated normal law and the rejection sampler (Robert 1995) irace uses for numerical parameters.
 //!
 //! The sampler standardises to `a = (lower - mean)/sd`, `b = (upper - mean)/sd`, draws a
 //! standard truncated normal `z` on `[a, b]` with one of four rejection schemes chosen by
@@ -10,10 +10,10 @@ use statrs::distribution::{Continuous, ContinuousCDF, Normal};
 use super::UniformSource;
 
 /// Below this standard deviation the law is degenerate and the sampler returns the mean
-/// (spec 3.4 "σ ≈ 0").
+///.
 pub const SD_EPSILON: f64 = f64::EPSILON;
 
-/// The rejection scheme for a standardised interval `[a, b]` (spec 3.4).
+/// The rejection scheme for a standardised interval `[a, b]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Regime {
     /// `a < 0 < b` and `b - a > sqrt(2π)`: draw standard normals until one falls in `[a, b]`.
@@ -43,7 +43,7 @@ pub fn exponential_threshold(a: f64) -> f64 {
     a + 2.0 * std::f64::consts::E.sqrt() / (a + s) * ((2.0 * a - a * s) / 4.0).exp()
 }
 
-/// The scheme [`sample_standard`] uses on `[a, b]` (`a <= b`), spec 3.4.
+/// The scheme [`sample_standard`] uses on `[a, b]` (`a <= b`).
 pub fn regime(a: f64, b: f64) -> Regime {
     if a < 0.0 && b > 0.0 && b - a > (2.0 * std::f64::consts::PI).sqrt() {
         Regime::Normal
@@ -119,7 +119,7 @@ fn exponential_tail<U: UniformSource + ?Sized>(a: f64, b: f64, src: &mut U) -> f
     }
 }
 
-/// A draw of `N(mean, sd²)` truncated to `[lower, upper]` (irace's `rtnorm`, spec 3.4).
+/// A draw of `N(mean, sd²)` truncated to `[lower, upper]` (irace's `rtnorm`).
 ///
 /// NaN when `lower > upper`; `mean` itself when `sd < `[`SD_EPSILON`] (even if `mean` lies
 /// outside the bounds, as irace); otherwise `mean + sd*z` with `z` from [`sample_standard`].

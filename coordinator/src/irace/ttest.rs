@@ -1,4 +1,4 @@
-//! The t-test race step of irace (paired t-tests against the best, with no, Bonferroni or Holm adjustment) and the p-value adjustments (spec 2.6).
+//! The t-test race step of irace (paired t-tests against the best, with no, Bonferroni or Holm adjustment) and the p-value adjustments.
 
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
@@ -17,14 +17,14 @@ pub enum PAdjust {
     Holm,
 }
 
-/// Bonferroni adjustment: `min(1, m p_j)` with `m` the number of p-values (spec 2.6).
+/// Bonferroni adjustment: `min(1, m p_j)` with `m` the number of p-values.
 pub fn bonferroni(p: &[f64]) -> Vec<f64> {
     let m = p.len() as f64;
     p.iter().map(|x| (m * x).min(1.0)).collect()
 }
 
 /// Holm adjustment: sort ascending, multiply the i-th smallest (1-based) by `m - i + 1`, take
-/// the running maximum, cap at 1, and return in the original order (spec 2.6). Ties keep their
+/// the running maximum, cap at 1, and return in the original order. Ties keep their
 /// input order.
 pub fn holm(p: &[f64]) -> Vec<f64> {
     let m = p.len();
@@ -39,7 +39,7 @@ pub fn holm(p: &[f64]) -> Vec<f64> {
     adjusted
 }
 
-/// Applies `method` to `p` (spec 2.6).
+/// Applies `method` to `p`.
 pub fn p_adjust(p: &[f64], method: PAdjust) -> Vec<f64> {
     match method {
         PAdjust::None => p.to_vec(),
@@ -59,7 +59,7 @@ pub struct PairedTTest {
     pub p_value: f64,
 }
 
-/// The two-sided paired t-test of `a` against `b` (`d = a - b`, df = n − 1), spec 2.6.
+/// The two-sided paired t-test of `a` against `b` (`d = a - b`, df = n − 1).
 ///
 /// With `sd(d) = 0` the statistic is ±∞ (p = 0) or NaN when also `mean(d) = 0`; with fewer than
 /// two pairs everything is NaN.
@@ -140,7 +140,7 @@ pub struct TTestOutcome {
     pub alive: Vec<bool>,
 }
 
-/// irace's t-test race step (spec 2.6) on a cost matrix (rows = pairs, columns = alive
+/// irace's t-test race step on a cost matrix (rows = pairs, columns = alive
 /// candidates): best = smallest mean; each other candidate `j` gets `p_j = 1` if its mean
 /// equals the best's, else `0` if `min(var(best), var(j)) < 10 ε` or the best is `<= j` on
 /// every row, else the two-sided paired t-test p-value of best versus `j`. The vector (best

@@ -1,15 +1,15 @@
-//! irace's decision when exactly two candidates are alive under the F-test: the 4.x dominance shortcut, the signed-rank test and the location rule that picks the worse one (spec 2.5).
+//! irace's decision when exactly two candidates are alive under the F-test: the 4.x dominance shortcut, the signed-rank test and the location rule that picks the worse one.
 
 use super::rank::median;
 use super::wilcoxon::{SignedRankTest, pseudo_median, signed_rank_test};
 use super::{StatTestError, alpha_of};
 
-/// Which irace generation's two-alive rule to apply (spec 2.5, section 7).
+/// Which irace generation's two-alive rule to apply.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TwoAliveRule {
     /// irace 1.07, 2.4 and 3.4: always the normal approximation; the worse candidate is the
     /// first unless `median(V1 - V2) < 0` on the raw differences. The project's default
-    /// ("AutoMoDe-compatible" profile, spec 7).
+    /// ("AutoMoDe-compatible" profile).
     #[default]
     Classic,
     /// irace 4.x: a dominance shortcut without test, exact p-value when possible, and the
@@ -46,7 +46,7 @@ pub enum Dominance {
     SecondDominates,
 }
 
-/// irace's decision with exactly two alive candidates under the F-test (spec 2.5): `first` and
+/// irace's decision with exactly two alive candidates under the F-test: `first` and
 /// `second` are their costs on the same rows.
 ///
 /// * [`TwoAliveRule::Modern`]: if all `d = V1 - V2 <= 0` drop the second, else if all `d >= 0`

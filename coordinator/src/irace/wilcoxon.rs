@@ -1,11 +1,11 @@
-//! The Wilcoxon signed-rank test on paired differences (exact distribution and normal approximation with tie and continuity correction, R's conventions) and the Hodges–Lehmann pseudo-median (spec 2.5).
+//! The Wilcoxon signed-rank test on paired differences (exact distribution and normal approximation with tie and continuity correction, R's conventions) and the Hodges–Lehmann pseudo-median.
 
 use statrs::distribution::{ContinuousCDF, Normal};
 
 use super::rank::{average_ranks, median, tie_term};
 
 /// The exact distribution is used only for fewer non-zero differences than this (R's default,
-/// spec 2.5).
+///).
 pub const EXACT_LIMIT: usize = 50;
 
 /// How the p-value of a signed-rank test was obtained.
@@ -55,7 +55,7 @@ pub fn signed_rank_counts(n: usize) -> Vec<u64> {
 }
 
 /// Exact two-sided p-value of `V = v` with `n` non-zero, untied differences:
-/// `min(1, 2 P(V <= v))` if `v <= n(n+1)/4`, else `min(1, 2 P(V >= v))` (spec 2.5).
+/// `min(1, 2 P(V <= v))` if `v <= n(n+1)/4`, else `min(1, 2 P(V >= v))`.
 pub fn signed_rank_exact_p(v: f64, n: usize) -> f64 {
     let counts = signed_rank_counts(n);
     let total = 2f64.powi(n as i32);
@@ -70,14 +70,14 @@ pub fn signed_rank_exact_p(v: f64, n: usize) -> f64 {
     (2.0 * tail as f64 / total).min(1.0)
 }
 
-/// `σ = sqrt(n(n+1)(2n+1)/24 - Σ_ties (t³ - t)/48)` of the normal approximation (spec 2.5).
+/// `σ = sqrt(n(n+1)(2n+1)/24 - Σ_ties (t³ - t)/48)` of the normal approximation.
 pub fn signed_rank_sigma(n: usize, ties: f64) -> f64 {
     let n = n as f64;
     (n * (n + 1.0) * (2.0 * n + 1.0) / 24.0 - ties / 48.0).sqrt()
 }
 
 /// Normal approximation with continuity correction: `z = V - n(n+1)/4`,
-/// `z' = (z - sign(z)/2)/σ`, `p = 2 min(Φ(z'), 1 - Φ(z'))` (spec 2.5). Returns `(z', p)`.
+/// `z' = (z - sign(z)/2)/σ`, `p = 2 min(Φ(z'), 1 - Φ(z'))`. Returns `(z', p)`.
 pub fn signed_rank_normal_p(v: f64, n: usize, sigma: f64) -> (f64, f64) {
     let z = v - (n * (n + 1)) as f64 / 4.0;
     let correction = if z > 0.0 {
@@ -141,7 +141,7 @@ pub fn signed_rank_test(differences: &[f64], allow_exact: bool) -> SignedRankTes
 }
 
 /// Hodges–Lehmann pseudo-median: the median of the `n(n+1)/2` Walsh averages
-/// `(d_i + d_j)/2, i <= j` of the non-zero entries of `differences` (spec 2.5); NaN if none.
+/// `(d_i + d_j)/2, i <= j` of the non-zero entries of `differences`; NaN if none.
 pub fn pseudo_median(differences: &[f64]) -> f64 {
     let d: Vec<f64> = differences.iter().copied().filter(|x| *x != 0.0).collect();
     let mut walsh = Vec::with_capacity(d.len() * (d.len() + 1) / 2);
@@ -162,7 +162,7 @@ pub(crate) mod tests {
         (a - b).abs() <= rel * b.abs().max(1e-300)
     }
 
-    /// The check pairs of spec 2.5.
+    /// The check pairs of.
     pub(crate) const V1: [f64; 8] = [1.2, 3.4, 2.2, 5.1, 0.7, 4.4, 2.9, 3.8];
     pub(crate) const V2: [f64; 8] = [1.9, 3.1, 3.0, 6.3, 1.6, 5.9, 3.3, 4.25];
     pub(crate) const U1: [f64; 10] = [5.0, 3.0, 4.0, 6.0, 2.0, 7.0, 5.0, 4.0, 3.0, 6.0];

@@ -2,9 +2,7 @@
 //!
 //! # The evaluation key
 //!
-//! An evaluation is stored under a key that identifies it exactly and globally (DESIGN.md §1:
-//! the same control software, mission, model, seed and model version is never simulated twice,
-//! by any job). The key is UTF-8 text, one `name=value` field after another, separated by single
+//! An evaluation is stored under a key that identifies it exactly and globally. The key is UTF-8 text, one `name=value` field after another, separated by single
 //! spaces, in this fixed order:
 //!
 //! ```text

@@ -1,5 +1,5 @@
 //! The store: one sled 0.34 directory holding every job, candidate, evaluation and progress
-//! report (DESIGN.md §4: the store is the log).
+//! report.
 //!
 //! # Layout
 //! Trees: `meta` (key `format`: the [`FORMAT_VERSION`] of the whole layout), `jobs` (job id

@@ -3,7 +3,7 @@
 //! (solved with the sequential-impulse solver), following ARGoS's dynamics2d engine (Chipmunk 6
 //! with 10 sub-steps of 0.01 s, 10 iterations, collision slop 0.1 m, no position correction).
 //!
-//! What this reproduces (epuck-model.md section 3.3): a robot driving into a wall stops with a
+//! What this reproduces: a robot driving into a wall stops with a
 //! sub-millimetre overlap; at an angle it slides along the wall minus a small friction loss; a
 //! head-on pair stops; a robot at full speed pushes a stopped one at about half speed (both motors
 //! saturate against each other); a chain of three stops; rotation is never blocked; translation

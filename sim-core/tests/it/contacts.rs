@@ -1,4 +1,4 @@
-//! The contact behaviours of ARGoS's dynamics2d engine (epuck-model.md section 3.3) and the
+//! The contact behaviours of ARGoS's dynamics2d engine and the
 //! free kinematics of section 1, reproduced by the physics step.
 
 use crate::common::{Fixed, Open, sim};

@@ -1,5 +1,5 @@
 //! The PFSM runtime: Chocolate's probabilistic finite-state machine running its behaviours and
-//! conditions on the RM1.2 reference model, as a [`Controller`] (control-software.md §1, §4).
+//! conditions on the RM1.2 reference model, as a [`Controller`].
 
 use super::behaviours::Behaviour;
 use super::conditions::Condition;

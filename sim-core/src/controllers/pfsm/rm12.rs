@@ -1,6 +1,6 @@
 //! The RM1.2 reference model of one robot (AutoMoDe's "DAO"): the stored raw readings and their
 //! pre-processing into the proximity, light, ground, neighbour-count and attraction readings that
-//! the behaviours and conditions use (control-software.md §2.3–2.4, epuck-model.md §7.4).
+//! the behaviours and conditions use.
 
 use std::f64::consts::{PI, TAU};
 

@@ -1,4 +1,4 @@
-//! The real configurations of `control-software.md` §5.3, the parsing quirks that are accepted
+//! The real configurations of, the parsing quirks that are accepted
 //! (truncation, free order, keys anywhere in a state block) and `validate`.
 
 use sim_core::controllers::pfsm::config::{ErrorSite, parse_tokens, validate};

@@ -1,5 +1,5 @@
 //! Exploration (behaviour id 0): a straight random walk that turns on the spot for a random number
-//! of steps when an obstacle is perceived in front (control-software.md §3.1).
+//! of steps when an obstacle is perceived in front.
 
 use std::f64::consts::FRAC_PI_2;
 

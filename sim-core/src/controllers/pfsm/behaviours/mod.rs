@@ -1,5 +1,5 @@
 //! Chocolate's six behaviours (low-level modules), their closed-enum dispatch, and the shared
-//! vector-to-wheels mapping with its "go straight" fallback (control-software.md §3).
+//! vector-to-wheels mapping with its "go straight" fallback.
 
 pub mod anti_phototaxis;
 pub mod attraction;

@@ -1,5 +1,5 @@
 //! Chocolate's six conditions (transition guards), their closed-enum dispatch and shared test
-//! helpers (control-software.md §6). Conditions keep no state; each check draws at most one
+//! helpers. Conditions keep no state; each check draws at most one
 //! Bernoulli from the robot's generator, and the floor conditions draw only on the right floor.
 
 pub mod black_floor;

@@ -4,7 +4,7 @@
 //! # The string
 //!
 //! A configuration is a whitespace-separated list of tokens in which every key and every value is
-//! its own token (`control-software.md` §5). It starts with `--nstates N`; then come N *state
+//! its own token. It starts with `--nstates N`; then come N *state
 //! blocks*, in order. The block of state `i` runs from the token `--s{i}` up to `--s{i+1}` (the
 //! last one to the end of the input) and holds the behaviour parameter (`--rwm{i}`, `--att{i}` or
 //! `--rep{i}`), the transition count `--n{i}` and the *transition blocks*. The block of

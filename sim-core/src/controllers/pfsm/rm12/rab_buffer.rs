@@ -1,5 +1,5 @@
 //! The RM1.2 range-and-bearing message buffer: per-step dedup, neighbour count, time-to-live
-//! ageing and the attraction vector summed over every buffered entry (control-software.md §2.4).
+//! ageing and the attraction vector summed over every buffered entry.
 
 use std::collections::VecDeque;
 
