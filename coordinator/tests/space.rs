@@ -336,7 +336,7 @@ proptest! {
 
 // ---------------------------------------------------------------- random configurations
 
-/// irace's uniform sampling (irace.md §3.1), for tests: every active parameter in hierarchy
+/// irace's uniform sampling, for tests: every active parameter in hierarchy
 /// order, uniformly within its (dependent) bounds.
 fn sample(space: &ParamSpace, rng: &mut Rng) -> Configuration {
     let mut c: Configuration = vec![None; space.params.len()];

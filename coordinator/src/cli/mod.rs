@@ -5,6 +5,7 @@ mod bench;
 mod bench_design;
 mod design;
 mod eval;
+mod grammar;
 mod missions;
 mod options;
 
@@ -25,6 +26,8 @@ enum Command {
     Design(design::DesignArgs),
     /// Evaluate one control software on a mission over several seeded runs.
     Eval(eval::EvalArgs),
+    /// Print a built-in grammar (chocolate, arlequin) as an irace parameter file, or as JSON.
+    Grammar(grammar::GrammarArgs),
     /// List the missions.
     Missions(missions::MissionsArgs),
     /// Measure simulation speed (single-threaded robot-steps per second).
@@ -66,6 +69,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Design(a) => design::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Grammar(a) => grammar::run(a),
         Command::Missions(a) => missions::run(a),
         Command::Bench(a) => bench::run(a),
     };

@@ -5,7 +5,6 @@
 use super::{Evaluator, EvaluatorError, ResultSender};
 use crate::store::StoredKey;
 use sim_core::{EvalKey, Evaluation, MODEL_VERSION};
-use std::future::Future;
 
 /// Scores keys by hashing them; no simulation.
 #[derive(Debug, Clone, Copy, Default)]
@@ -24,22 +23,20 @@ pub fn pseudo_score(key: &EvalKey) -> f64 {
 }
 
 impl Evaluator for TrivialEvaluator {
-    fn evaluate(
+    async fn evaluate(
         &self,
         keys: Vec<EvalKey>,
         results: ResultSender,
-    ) -> impl Future<Output = Result<(), EvaluatorError>> + Send {
-        async move {
-            for (i, key) in keys.iter().enumerate() {
-                let e = Evaluation {
-                    score: pseudo_score(key),
-                    ticks: key.mission.ticks,
-                    model_version: MODEL_VERSION,
-                    diagnostics: Default::default(),
-                };
-                let _ = results.send((i, Ok(e)));
-            }
-            Ok(())
+    ) -> Result<(), EvaluatorError> {
+        for (i, key) in keys.iter().enumerate() {
+            let e = Evaluation {
+                score: pseudo_score(key),
+                ticks: key.mission.ticks,
+                model_version: MODEL_VERSION,
+                diagnostics: Default::default(),
+            };
+            let _ = results.send((i, Ok(e)));
         }
+        Ok(())
     }
 }

@@ -8,7 +8,7 @@
 //!
 //! * [`expr`]: the R expression subset of conditions, forbidden expressions and dependent
 //!   domains, with R's three-valued evaluation.
-//! * [`file`]: reading and writing parameter files (also forbidden files and AutoMoDe's
+//! * [`file`](mod@file): reading and writing parameter files (also forbidden files and AutoMoDe's
 //!   `dependencyFile`).
 //! * [`grammar`]: the Chocolate and Arlequin grammars, generated.
 //! * [`automode`]: configurations to and from AutoMoDe PFSMs and configuration strings.

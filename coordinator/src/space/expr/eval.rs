@@ -1,26 +1,27 @@
-//! Evaluating an expression on a (partial) configuration with R's three-valued logic.
-//!
-//! Values are numbers, strings, logicals or NA. The rules follow R on single values:
-//!
-//! * A parameter that is inactive or not yet set is NA. Categorical and ordinal values are
-//!   strings; integer and real values are numbers.
-//! * NA propagates through arithmetic, comparisons, `!` and the functions (except `is.na`).
-//!   `&` is FALSE if either side is FALSE, else NA if either side is NA; `|` is TRUE if either
-//!   side is TRUE, else NA if either side is NA. `x %in% c(...)` is never NA: NA matches NA.
-//! * Comparisons are numeric when both sides are numbers or logicals; when one side is a
-//!   string, the other is converted to a string as R's `as.character` would (`4` to `"4"`,
-//!   `TRUE` to `"TRUE"`) and the strings are compared (by byte order for `<`, where R would use
-//!   the locale's collation). `%in%` matches the same way.
-//! * Arithmetic turns logicals into 0/1; a string operand (an error in R) gives NA, and so does a
-//!   NaN result (`0/0`, `x %% 0`). `as.numeric("4")` is 4, `as.numeric("a")` is NA.
-//! * In a logical context (`&`, `|`, `!`, a condition) a number is TRUE when non-zero, and the
-//!   strings `"TRUE"`/`"true"`/`"T"`/`"True"` and their FALSE counterparts are logicals; other
-//!   strings are NA.
+//! Evaluating an expression on a (partial) configuration with R's three-valued logic (the
+//! rules are on [`EvalValue`]).
 
 use super::{BinOp, Expr, Func};
 use crate::space::{Configuration, ParamSpace, Value};
 
 /// The value of an expression.
+///
+/// Values are numbers, strings, logicals or NA. The rules follow R on single values:
+///
+/// * A parameter that is inactive or not yet set is NA. Categorical and ordinal values are
+///   strings; integer and real values are numbers.
+/// * NA propagates through arithmetic, comparisons, `!` and the functions (except `is.na`).
+///   `&` is FALSE if either side is FALSE, else NA if either side is NA; `|` is TRUE if either
+///   side is TRUE, else NA if either side is NA. `x %in% c(...)` is never NA: NA matches NA.
+/// * Comparisons are numeric when both sides are numbers or logicals; when one side is a
+///   string, the other is converted to a string as R's `as.character` would (`4` to `"4"`,
+///   `TRUE` to `"TRUE"`) and the strings are compared (by byte order for `<`, where R would use
+///   the locale's collation). `%in%` matches the same way.
+/// * Arithmetic turns logicals into 0/1; a string operand (an error in R) gives NA, and so does a
+///   NaN result (`0/0`, `x %% 0`). `as.numeric("4")` is 4, `as.numeric("a")` is NA.
+/// * In a logical context (`&`, `|`, `!`, a condition) a number is TRUE when non-zero, and the
+///   strings `"TRUE"`/`"true"`/`"T"`/`"True"` and their FALSE counterparts are logicals; other
+///   strings are NA.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EvalValue {
     /// A number.
@@ -154,7 +155,7 @@ fn r_round(x: f64, digits: f64) -> f64 {
 
 impl Expr {
     /// Evaluates the expression on `config` (indexed like `space.params`; unset and
-    /// out-of-range entries are NA). See the [module docs](self) for the rules.
+    /// out-of-range entries are NA). See [`EvalValue`] for the rules.
     pub fn eval(&self, space: &ParamSpace, config: &Configuration) -> EvalValue {
         match self {
             Expr::Num(x) => num(*x),
