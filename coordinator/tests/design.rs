@@ -1,0 +1,125 @@
+//! `arlequin design` and `arlequin grammar` through the real binary: bad input is refused with
+//! the allowed values (exit 2) and nothing is overwritten; the result does not depend on the
+//! thread count; the grammar prints in irace's format.
+
+use assert_cmd::Command;
+
+fn arlequin() -> Command {
+    Command::cargo_bin("arlequin").expect("the arlequin binary")
+}
+
+const SMALL: &[&str] = &[
+    "design",
+    "--method",
+    "chocolate",
+    "--mission",
+    "aggregation-xor",
+    "--budget",
+    "1400",
+    "--seed",
+    "5",
+    "--duration",
+    "10",
+    "--robots",
+    "6",
+    "--assess",
+    "3",
+    "--json",
+];
+
+fn bad(args: &[&str]) -> String {
+    let out = arlequin().args(args).output().expect("runs");
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "exit code for {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn with(args: &[&str], key: &str, value: &str) -> Vec<String> {
+    let mut v: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+    let at = v.iter().position(|a| a == key).expect("key present");
+    v[at + 1] = value.to_string();
+    v
+}
+
+fn strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
+#[test]
+fn bad_design_input_names_what_is_allowed() {
+    let e = bad(&strs(&with(SMALL, "--budget", "1000")));
+    assert!(e.contains("1350"), "the minimum budget is stated: {e}");
+    let e = bad(&strs(&with(SMALL, "--method", "irace")));
+    assert!(e.contains("chocolate"), "{e}");
+    let e = bad(&strs(&with(SMALL, "--mission", "aggregation")));
+    assert!(
+        e.contains("aggregation-xor") && e.contains("foraging"),
+        "{e}"
+    );
+    let mut args = SMALL.to_vec();
+    args.extend(["--test", "anova"]);
+    assert!(bad(&args).contains("f-test"));
+}
+
+#[test]
+fn an_unusable_store_directory_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, b"not a store").unwrap();
+    let mut args = SMALL.to_vec();
+    let store = file.join("store");
+    args.extend(["--store", store.to_str().unwrap()]);
+    let e = bad(&args);
+    assert!(e.contains("store"), "{e}");
+    assert_eq!(
+        std::fs::read(&file).unwrap(),
+        b"not a store",
+        "nothing overwritten"
+    );
+}
+
+#[test]
+fn the_design_does_not_depend_on_the_thread_count() {
+    let run = |threads: &str| {
+        let mut args = SMALL.to_vec();
+        args.extend(["--threads", threads]);
+        let out = arlequin().args(&args).output().expect("runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        v.as_object_mut().unwrap().remove("wall_time_s");
+        v
+    };
+    let one = run("1");
+    assert_eq!(one, run("2"));
+    assert!(one["budget_used"].as_u64().unwrap() <= 1400);
+    assert!(one["best"].as_str().unwrap().starts_with("--nstates"));
+    assert_eq!(one["assessment"]["scores"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn the_grammars_print_in_irace_format() {
+    let out = arlequin().args(["grammar", "chocolate"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let params = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && l.contains('"'))
+        .count();
+    assert_eq!(params, 133);
+    assert!(text.contains("N0x0") && text.contains("NumStates - 2"));
+    let out = arlequin()
+        .args(["grammar", "arlequin", "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["parameters"].as_array().unwrap().len(), 121);
+    assert!(bad(&["grammar", "vanilla"]).contains("chocolate, arlequin"));
+}
