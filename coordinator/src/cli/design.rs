@@ -127,10 +127,13 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
     methods::optimizer(&spec).map_err(CliError::usage)?;
     let (dir, temporary) = match &args.store {
         Some(d) => (d.clone(), false),
-        None => (
-            std::env::temp_dir().join(format!("arlequin-design-{}", std::process::id())),
-            true,
-        ),
+        None => {
+            let nanos = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos());
+            let name = format!("arlequin-design-{}-{nanos}", std::process::id());
+            (std::env::temp_dir().join(name), true)
+        }
     };
     let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
     let job = find_or_create_job(&store, &spec, &dir)?;
