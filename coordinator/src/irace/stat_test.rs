@@ -201,8 +201,8 @@ pub struct FinalRanking {
     pub order: Vec<usize>,
 }
 
-/// Ranks the alive candidates at the end of a race, as irace's `overall_ranks` (3.0+, spec
-/// 2.7). `results` has one row per pair and one column per alive candidate, `None` = not run.
+/// Ranks the alive candidates at the end of a race, as irace's `overall_ranks` (3.0+).
+/// `results` has one row per pair and one column per alive candidate, `None` = not run.
 ///
 /// Candidates with **more** results rank better. Within a group with the same count, the
 /// score is the Friedman rank sum (or the mean) over the rows where every member of the group

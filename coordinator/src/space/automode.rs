@@ -1,5 +1,5 @@
 //! Configurations of the AutoMoDe grammars to and from PFSMs ([`FsmSpec`]) and AutoMoDe
-//! configuration strings (`control-software.md` §5).
+//! configuration strings.
 //!
 //! The parameter names of [`grammar`](super::grammar) carry the meaning: `NumStates`, `S{i}`,
 //! `RWM{i}`, `ATT{i}`, `REP{i}`, `NumConnections{i}`, and per transition `N`, `C`, `P`, `B`,

@@ -1,5 +1,5 @@
 //! Building a [`ParamSpace`]: every check of a parameter list (names, labels, types, domains,
-//! conditions, forbidden expressions, digits) and the hierarchy levels of irace.md §3.6.
+//! conditions, forbidden expressions, digits) and the hierarchy levels of
 
 use std::collections::BTreeMap;
 

@@ -1,6 +1,6 @@
 //! The built-in grammars: AutoMoDe-Chocolate's (133 parameters) and AutoMoDe-Arlequin's (121),
 //! generated for 4 states of 4 transitions as AutoMoDe's `grammar_generator.sh` does
-//! (`control-software.md` §7).
+//!.
 //!
 //! Per state `i` (0..4), in this order: `S{i}` (behaviour, active when `NumStates > i`), the
 //! behaviour parameters `RWM{i}` (exploration), `ATT{i}` (attraction), `REP{i}` (repulsion),

@@ -1,8 +1,8 @@
 //! irace parameter spaces: parameters with types, domains and activation conditions, forbidden
 //! configurations, the hierarchy order, and the built-in Chocolate and Arlequin grammars.
 //!
-//! This follows `shared/spec/irace.md` §3.1, §3.4, §3.6 and §4.1, and `control-software.md` §5
-//! and §7. A [`ParamSpace`] is built (and fully checked) by [`ParamSpace::new`], read from
+//! This follows irace's parameter-file format and sampling hierarchy, and AutoMoDe's grammar and
+//! configuration string. A [`ParamSpace`] is built (and fully checked) by [`ParamSpace::new`], read from
 //! irace's parameter-file format by [`parse_parameter_file`], or taken from [`chocolate`] and
 //! [`arlequin`]. A [`Configuration`] gives each parameter a [`Value`] or `None` (NA: inactive).
 //!
@@ -163,7 +163,7 @@ impl fmt::Debug for ParamSpace {
 }
 
 impl ParamSpace {
-    /// The indices of all parameters in hierarchy order (irace.md §3.6): level 1 for a parameter
+    /// The indices of all parameters in hierarchy order: level 1 for a parameter
     /// whose condition and bounds mention no parameter, else 1 + the highest level of those it
     /// mentions; ascending level, ties in file order. Sampling in this order sees every
     /// parameter a condition or bound depends on before it is needed.
@@ -216,8 +216,8 @@ impl ParamSpace {
 
     /// The bounds of numeric parameter `i` evaluated on `partial`, truncated toward zero for
     /// integer parameters. `None` for categorical and ordinal parameters, and when a bound is
-    /// NA (it mentions an inactive or unset parameter): the parameter is then NA (irace.md
-    /// §3.4). A badly written dependent domain may give `lower > upper`; no value is valid then.
+    /// NA (it mentions an inactive or unset parameter): the parameter is then NA
+    ///. A badly written dependent domain may give `lower > upper`; no value is valid then.
     pub fn bounds(&self, i: usize, partial: &Configuration) -> Option<(f64, f64)> {
         let p = &self.params[i];
         let Domain::Range { lower, upper } = &p.domain else {
@@ -240,7 +240,7 @@ impl ParamSpace {
     }
 
     /// Rounds `x` to [`digits`](Self::digits) decimal places (to the nearest, on the exact
-    /// binary value; irace.md §3.4 and §8.6). Non-finite values are returned unchanged.
+    /// binary value;). Non-finite values are returned unchanged.
     pub fn round_real(&self, x: f64) -> f64 {
         config::round_to(x, self.digits)
     }

@@ -43,7 +43,7 @@ pub fn apply_forbidden_file(space: &mut ParamSpace, text: &str) -> Result<(), Sp
     Ok(())
 }
 
-/// Applies AutoMoDe's `dependencyFile` (irace.md §4.1): lines `<name> (<lower>|<upper>)`, where
+/// Applies AutoMoDe's `dependencyFile`: lines `<name> (<lower>|<upper>)`, where
 /// an empty side keeps the parameter's bound and a non-empty one replaces it by the expression
 /// (bare or quoted). AutoMoDe writes only upper bounds: `N0x0 (|NumStates-2)` keeps the lower
 /// bound of `N0x0` and makes its upper bound `NumStates - 2` (the inline form of irace ≥ 3.5 is

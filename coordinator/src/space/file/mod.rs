@@ -1,4 +1,4 @@
-//! irace's parameter-file format (irace.md §4.1): reading ([`parse_parameter_file`]), writing
+//! irace's parameter-file format: reading ([`parse_parameter_file`]), writing
 //! ([`write_parameter_file`]), separate forbidden files ([`parse_forbidden_file`],
 //! [`apply_forbidden_file`]) and AutoMoDe's `dependencyFile` ([`apply_dependency_file`]).
 //!
