@@ -7,6 +7,7 @@
 //! - [`space`]: irace parameter spaces (the Chocolate and Arlequin grammars).
 //! - [`store`]: the sled store of jobs, candidates and evaluations.
 //! - [`evaluator`]: running batches of evaluations (in process).
+//! - [`evo`]: EvoStick's evolutionary algorithm (ask/tell).
 //! - [`engine`]: the job engine: optimizer + store + evaluator, with resumption by replay.
 //! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
 //! - [`summary`]: summary statistics of score samples.
@@ -15,6 +16,7 @@
 pub mod cli;
 pub mod engine;
 pub mod evaluator;
+pub mod evo;
 pub mod irace;
 pub mod methods;
 pub mod optimizer;

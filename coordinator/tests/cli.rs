@@ -80,12 +80,37 @@ fn missions_lists_every_mission_as_text_and_json() {
         .lines()
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
-    assert_eq!(names, ["aggregation-xor", "foraging"], "{text}");
+    assert_eq!(
+        names,
+        [
+            "aggregation-xor",
+            "foraging",
+            "exploration",
+            "stop",
+            "phototaxis",
+            "anti-phototaxis",
+            "attraction",
+            "repulsion"
+        ],
+        "{text}"
+    );
 
     let list = json(&ok(&["missions", "--json"]));
     let list = list.as_array().expect("a JSON array");
     let names: Vec<&str> = list.iter().map(|m| m["name"].as_str().unwrap()).collect();
-    assert_eq!(names, ["aggregation-xor", "foraging"]);
+    assert_eq!(
+        names,
+        [
+            "aggregation-xor",
+            "foraging",
+            "exploration",
+            "stop",
+            "phototaxis",
+            "anti-phototaxis",
+            "attraction",
+            "repulsion"
+        ]
+    );
     for m in list {
         assert!(!m["description"].as_str().unwrap().is_empty(), "{m}");
     }

@@ -8,7 +8,12 @@
 //! # Layout
 //! - [`rng`]: named portable random streams derived from the run seed.
 //! - [`robot_api`]: `Percept` and `Actuation`, all a controller sees and writes.
-//! - [`controllers`]: the `Controller` trait; Chocolate's PFSM in `controllers::pfsm`.
+//! - [`controllers`]: the `Controller` trait; Chocolate's PFSM in `controllers::pfsm`, EvoStick's
+//!   perceptron in `controllers::neural`.
+//! - [`missions`]: the `Mission` trait and registry: AGGREGATION-XOR, FORAGING and the six
+//!   module-training missions.
+//! - [`simulation`], [`physics`], [`sensors`], [`spatial`], [`arena`], [`world`]: one run.
+//! - [`evaluate`]: the pure entry point `evaluate(key)`.
 #![warn(missing_docs)]
 
 pub mod arena;

@@ -7,7 +7,7 @@ use super::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use sim_core::controllers::pfsm::{Pfsm, parse_config};
-use sim_core::missions::{MAX_DURATION_S, MISSIONS, MissionId, MissionKind, MissionSpec};
+use sim_core::missions::{MAX_DURATION_S, MissionId, MissionKind, MissionSpec};
 use sim_core::rng::derive_run_seed;
 use sim_core::{ModelParams, Simulation};
 use std::time::Instant;
@@ -22,7 +22,7 @@ pub const ATTRACTION_FSM: &str =
 /// Arguments of `arlequin bench`.
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
-    /// Only this mission (default: every mission).
+    /// Only this mission (default: aggregation-xor and foraging).
     #[arg(long)]
     mission: Option<String>,
     /// Only this robot count (default: 20, 100 and 1000).
@@ -71,7 +71,8 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
     }
     let missions: Vec<MissionId> = match &args.mission {
         Some(m) => vec![MissionId::from_name(m).map_err(CliError::usage)?],
-        None => MISSIONS.iter().map(|m| m.id).collect(),
+        // The design missions; the training missions are benchmarked on request.
+        None => vec![MissionId::AggregationXor, MissionId::Foraging],
     };
     let robots = match args.robots {
         Some(0) => return Err(CliError::usage("--robots must be at least 1")),

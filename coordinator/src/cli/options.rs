@@ -1,9 +1,7 @@
 //! Options shared by the commands that run simulations: mission, robots, duration, threads.
 
 use super::CliError;
-use sim_core::missions::{
-    DEFAULT_DURATION_S, DEFAULT_ROBOTS, MAX_DURATION_S, MissionId, MissionSpec,
-};
+use sim_core::missions::{DEFAULT_ROBOTS, MAX_DURATION_S, MissionId, MissionSpec};
 use sim_core::params::TICKS_PER_SECOND;
 
 /// Mission options as given on the command line.
@@ -15,16 +13,20 @@ pub struct MissionArgs {
     /// Number of robots.
     #[arg(long, default_value_t = DEFAULT_ROBOTS)]
     pub robots: u32,
-    /// Run length in seconds (a multiple of 0.1 s: the control step).
-    #[arg(long, default_value_t = f64::from(DEFAULT_DURATION_S))]
-    pub duration: f64,
+    /// Run length in seconds, a multiple of the 0.1-s control step [default: the mission's: 180
+    /// for aggregation-xor and foraging, 120 for the module-training missions].
+    #[arg(long)]
+    pub duration: Option<f64>,
 }
 
 impl MissionArgs {
     /// The validated mission options.
     pub fn spec(&self) -> Result<MissionSpec, CliError> {
         let id = MissionId::from_name(&self.mission).map_err(CliError::usage)?;
-        mission_spec(id, self.robots, self.duration)
+        let duration = self
+            .duration
+            .unwrap_or_else(|| f64::from(id.default_duration_s()));
+        mission_spec(id, self.robots, duration)
     }
 }
 

@@ -1,17 +1,34 @@
 //! Missions: the `Mission` trait (arena set-up, per-step hooks, final score, as ARGoS loop
 //! functions), the mission options, and the registry. A new mission is one new file plus one line
 //! in [`MISSIONS`] and one arm in [`MissionKind`].
+//!
+//! Two kinds: the benchmark missions (AGGREGATION-XOR, FORAGING; 180 s by default) and the six
+//! module-training missions of AutoMoDe-Arlequin (EXPLORATION, STOP, PHOTOTAXIS, ANTI-PHOTOTAXIS,
+//! ATTRACTION, REPULSION; 120 s by default), whose objectives are those the Arlequin NN modules were
+//! evolved for, all in [`training_arena`].
 
 mod aggregation_xor;
+mod anti_phototaxis;
+mod attraction;
+mod exploration;
 mod foraging;
+mod phototaxis;
+mod repulsion;
+mod stop;
 
 pub use aggregation_xor::AggregationXor;
+pub use anti_phototaxis::AntiPhototaxis;
+pub use attraction::{Attraction, summed_pair_distances};
+pub use exploration::{Exploration, GRID_CELLS};
 pub use foraging::Foraging;
+pub use phototaxis::Phototaxis;
+pub use repulsion::{Repulsion, summed_nearest_distances};
+pub use stop::Stop;
 
-use crate::arena::Arena;
+use crate::arena::{Arena, Light};
 use crate::params::TICKS_PER_SECOND;
 use crate::world::World;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 
 /// A mission's loop functions.
@@ -36,6 +53,18 @@ pub enum MissionId {
     AggregationXor,
     /// Carry items from two sources to a nest.
     Foraging,
+    /// Module training: visit many cells of a grid.
+    Exploration,
+    /// Module training: stand still.
+    Stop,
+    /// Module training: stay close to the light.
+    Phototaxis,
+    /// Module training: stay far from the light.
+    AntiPhototaxis,
+    /// Module training: stay close to each other.
+    Attraction,
+    /// Module training: keep away from the nearest neighbour.
+    Repulsion,
 }
 
 /// Registry entry of a mission.
@@ -47,6 +76,8 @@ pub struct MissionInfo {
     pub name: &'static str,
     /// One line on what the robots must do and how it is scored.
     pub description: &'static str,
+    /// Default run length, s (what [`MissionSpec::new`] uses).
+    pub default_duration_s: u32,
 }
 
 /// Every mission, in the order the CLI lists them.
@@ -55,21 +86,67 @@ pub const MISSIONS: &[MissionInfo] = &[
         id: MissionId::AggregationXor,
         name: "aggregation-xor",
         description: "aggregate on one of two black disks (r 0.3 m at x = +-0.55 m); score max(N_left, N_right) / N at the end",
+        default_duration_s: DEFAULT_DURATION_S,
     },
     MissionInfo {
         id: MissionId::Foraging,
         name: "foraging",
         description: "carry items from two black sources (r 0.15 m at x = +-0.75 m) to the white nest (y < -0.6 m) under the light; score = deliveries",
+        default_duration_s: DEFAULT_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::Exploration,
+        name: "exploration",
+        description: "module training, gray floor: score = cells of a 20 x 20 grid over the arena visited by each robot, summed over robots",
+        default_duration_s: TRAINING_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::Stop,
+        name: "stop",
+        description: "module training, gray floor: score = -(distance moved, cm, summed over robots and steps)",
+        default_duration_s: TRAINING_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::Phototaxis,
+        name: "phototaxis",
+        description: "module training, gray floor, light on at (0, -1.5 m): score = -(distance to the light, m, summed over robots and steps)",
+        default_duration_s: TRAINING_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::AntiPhototaxis,
+        name: "anti-phototaxis",
+        description: "module training, gray floor, light on at (0, -1.5 m): score = +(distance to the light, m, summed over robots and steps)",
+        default_duration_s: TRAINING_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::Attraction,
+        name: "attraction",
+        description: "module training, gray floor: score = -(distance between robots, m, summed over pairs and steps)",
+        default_duration_s: TRAINING_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::Repulsion,
+        name: "repulsion",
+        description: "module training, gray floor: score = +(distance to the nearest robot, m, summed over robots and steps)",
+        default_duration_s: TRAINING_DURATION_S,
     },
 ];
 
 impl MissionId {
+    /// The registry entry (every mission has one).
+    fn info(self) -> Option<&'static MissionInfo> {
+        MISSIONS.iter().find(|m| m.id == self)
+    }
+
     /// The command-line name.
     pub fn name(self) -> &'static str {
-        MISSIONS
-            .iter()
-            .find(|m| m.id == self)
-            .map_or("?", |m| m.name)
+        self.info().map_or("?", |m| m.name)
+    }
+
+    /// The default run length, s: 180 for the benchmark missions, 120 for module training.
+    pub fn default_duration_s(self) -> u32 {
+        self.info()
+            .map_or(DEFAULT_DURATION_S, |m| m.default_duration_s)
     }
 
     /// Looks a mission up by name; the error lists the valid names.
@@ -87,8 +164,11 @@ impl MissionId {
 
 /// Default number of robots.
 pub const DEFAULT_ROBOTS: u32 = 20;
-/// Default run length, s.
+/// Default run length of the benchmark missions (AGGREGATION-XOR, FORAGING), s.
 pub const DEFAULT_DURATION_S: u32 = 180;
+/// Default run length of the six module-training missions, s. (The reference's module test
+/// scenarios run 60 s; the training scenarios were not found.)
+pub const TRAINING_DURATION_S: u32 = 120;
 /// Most robots a run may have.
 pub const MAX_ROBOTS: u32 = 10_000;
 /// Longest run, s.
@@ -109,12 +189,13 @@ pub struct MissionSpec {
 }
 
 impl MissionSpec {
-    /// The reference set-up: 20 robots, 180 s, reference arena.
+    /// The reference set-up: 20 robots, the mission's default duration
+    /// ([`MissionId::default_duration_s`]), reference arena.
     pub fn new(id: MissionId) -> MissionSpec {
         MissionSpec {
             id,
             robots: DEFAULT_ROBOTS,
-            ticks: DEFAULT_DURATION_S * TICKS_PER_SECOND,
+            ticks: id.default_duration_s() * TICKS_PER_SECOND,
             arena_scale: 1.0,
         }
     }
@@ -159,6 +240,18 @@ pub enum MissionKind {
     AggregationXor(AggregationXor),
     /// FORAGING.
     Foraging(Foraging),
+    /// EXPLORATION (module training).
+    Exploration(Exploration),
+    /// STOP (module training).
+    Stop(Stop),
+    /// PHOTOTAXIS (module training).
+    Phototaxis(Phototaxis),
+    /// ANTI-PHOTOTAXIS (module training).
+    AntiPhototaxis(AntiPhototaxis),
+    /// ATTRACTION (module training).
+    Attraction(Attraction),
+    /// REPULSION (module training).
+    Repulsion(Repulsion),
 }
 
 impl MissionKind {
@@ -167,6 +260,12 @@ impl MissionKind {
         match spec.id {
             MissionId::AggregationXor => MissionKind::AggregationXor(AggregationXor::new(spec)),
             MissionId::Foraging => MissionKind::Foraging(Foraging::new(spec)),
+            MissionId::Exploration => MissionKind::Exploration(Exploration::new(spec)),
+            MissionId::Stop => MissionKind::Stop(Stop::new(spec)),
+            MissionId::Phototaxis => MissionKind::Phototaxis(Phototaxis::new(spec)),
+            MissionId::AntiPhototaxis => MissionKind::AntiPhototaxis(AntiPhototaxis::new(spec)),
+            MissionId::Attraction => MissionKind::Attraction(Attraction::new(spec)),
+            MissionId::Repulsion => MissionKind::Repulsion(Repulsion::new(spec)),
         }
     }
 }
@@ -176,6 +275,12 @@ macro_rules! dispatch {
         match $self {
             MissionKind::AggregationXor($m) => $e,
             MissionKind::Foraging($m) => $e,
+            MissionKind::Exploration($m) => $e,
+            MissionKind::Stop($m) => $e,
+            MissionKind::Phototaxis($m) => $e,
+            MissionKind::AntiPhototaxis($m) => $e,
+            MissionKind::Attraction($m) => $e,
+            MissionKind::Repulsion($m) => $e,
         }
     };
 }
@@ -197,4 +302,27 @@ impl Mission for MissionKind {
     fn score(&self, world: &World) -> f64 {
         dispatch!(self, m => m.score(world))
     }
+}
+
+/// Position of the light of the module-training arena, m (x, y scale with the arena, z does not).
+pub const TRAINING_LIGHT_POSITION_M: DVec3 = DVec3::new(0.0, -1.5, 0.4);
+/// Intensity of that light when it is on (PHOTOTAXIS and ANTI-PHOTOTAXIS).
+pub const TRAINING_LIGHT_INTENSITY: f64 = 5.0;
+
+/// The arena of the six module-training missions (the reference's module test scenarios): the
+/// dodecagon scaled by `scale`, and the light at (0, -1.5, 0.4) with intensity 5 if `light_on`,
+/// else 0 (present but off). The floor is all gray (GRAY50) in every training mission: the
+/// reference's loop functions returned white until 2020-10, then gray; the project uses gray.
+pub fn training_arena(scale: f64, light_on: bool) -> Arena {
+    let mut a = Arena::dodecagon(scale);
+    let p = TRAINING_LIGHT_POSITION_M;
+    a.light = Light {
+        position: DVec3::new(p.x * scale, p.y * scale, p.z),
+        intensity: if light_on {
+            TRAINING_LIGHT_INTENSITY
+        } else {
+            0.0
+        },
+    };
+    a
 }

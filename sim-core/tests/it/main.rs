@@ -6,3 +6,4 @@ mod contacts;
 mod determinism;
 mod missions;
 mod sensors;
+mod training;
