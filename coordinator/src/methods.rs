@@ -3,14 +3,31 @@
 //! the service build identical optimizers from identical specs.
 
 use crate::engine::JobSpec;
+use crate::evo::{EvoOptions, EvoStick, Genome};
 use crate::irace::iterated::{IteratedRacing, RacingOptions};
+use crate::optimizer::Optimizer;
 use crate::space::{Configuration, ParamSpace, automode, grammar};
 use serde::{Deserialize, Serialize};
 use sim_core::ControlSoftware;
+use sim_core::controllers::neural::{Network, print_network};
 use sim_core::controllers::pfsm::print_config;
 
 /// The method names, in the order the CLI lists them.
-pub const METHODS: &[&str] = &["chocolate"];
+pub const METHODS: &[&str] = &["chocolate", "evostick"];
+
+/// Method options stored in [`JobSpec::options`] for EvoStick.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct EvoJobOptions {
+    /// Evolution settings.
+    pub evo: EvoOptions,
+}
+
+/// Decodes an EvoStick genome into its network and the network's canonical text.
+pub fn evostick_decoder(genome: &Genome) -> (ControlSoftware, String) {
+    let network = Network::new(*genome).expect("the operators keep weights finite and in [-5, 5]");
+    let text = print_network(&network);
+    (ControlSoftware::Network(network), text)
+}
 
 /// Method options stored in [`JobSpec::options`] for the racing methods.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
@@ -29,23 +46,36 @@ pub fn chocolate_decoder(
     Ok((ControlSoftware::Fsm(fsm), text))
 }
 
+/// The optimizer of a method, boxed so that the engine drives every method the same way.
+pub type BoxedOptimizer = Box<dyn Optimizer + Send>;
+
 /// Builds the optimizer of `spec`; the error says what is wrong and what is allowed.
-pub fn optimizer(spec: &JobSpec) -> Result<IteratedRacing, String> {
+pub fn optimizer(spec: &JobSpec) -> Result<BoxedOptimizer, String> {
     match spec.method.as_str() {
         "chocolate" => {
             let options: RacingJobOptions = serde_json::from_value(spec.options.clone())
                 .map_err(|e| format!("invalid options for method chocolate: {e}"))?;
-            IteratedRacing::new(
+            let racing = IteratedRacing::new(
                 grammar::chocolate(),
                 chocolate_decoder,
                 options.racing,
                 spec.budget,
                 spec.seed,
-            )
+            )?;
+            Ok(Box::new(racing))
         }
-        "evostick" | "arlequin" => Err(format!(
-            "method `{}` is not available yet; allowed: {}",
-            spec.method,
+        "evostick" => {
+            let options: EvoJobOptions = serde_json::from_value(spec.options.clone())
+                .map_err(|e| format!("invalid options for method evostick: {e}"))?;
+            Ok(Box::new(EvoStick::new(
+                options.evo,
+                evostick_decoder,
+                spec.budget,
+                spec.seed,
+            )?))
+        }
+        "arlequin" => Err(format!(
+            "method `arlequin` is not available yet; allowed: {}",
             METHODS.join(", ")
         )),
         other => Err(format!(

@@ -72,6 +72,18 @@ pub struct Progress {
     pub best_mean: Option<f64>,
 }
 
+impl<O: Optimizer + ?Sized> Optimizer for Box<O> {
+    fn ask(&mut self) -> Ask {
+        (**self).ask()
+    }
+    fn tell(&mut self, scores: &[f64]) {
+        (**self).tell(scores)
+    }
+    fn progress(&self) -> Progress {
+        (**self).progress()
+    }
+}
+
 /// A deterministic design loop.
 pub trait Optimizer {
     /// The next batch, or the final result. Calling `ask` twice without `tell` in between

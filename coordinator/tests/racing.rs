@@ -13,6 +13,7 @@ use std::collections::BTreeMap;
 fn fsm(c: &Candidate) -> &FsmSpec {
     match &c.control {
         ControlSoftware::Fsm(f) => f,
+        other => panic!("not a PFSM: {other:?}"),
     }
 }
 

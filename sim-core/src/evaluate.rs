@@ -1,16 +1,21 @@
 //! The one pure entry point: `evaluate(key)` runs a whole simulation and returns its score.
 
+use crate::controllers::neural::{Network, NeuralController};
 use crate::controllers::pfsm::{FsmSpec, Pfsm};
 use crate::missions::{MissionKind, MissionSpec};
 use crate::params::{MODEL_VERSION, ModelParams};
 use crate::simulation::{Diagnostics, Simulation};
 use serde::{Deserialize, Serialize};
 
-/// The control software of a run, in canonical form.
+/// The control software of a run, in canonical form. (A network is stored inline: 400 bytes,
+/// cloned once per robot at set-up, never on the hot path.)
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum ControlSoftware {
     /// A Chocolate PFSM.
     Fsm(FsmSpec),
+    /// An EvoStick perceptron (the same network on every robot).
+    Network(Network),
 }
 
 /// Everything a run depends on. Equal keys give bit-identical evaluations on any machine, thread
@@ -70,6 +75,13 @@ pub fn evaluate(key: &EvalKey) -> Result<Evaluation, EvalError> {
             crate::controllers::pfsm::config::validate(spec)
                 .map_err(|e| EvalError::Control(e.to_string()))?;
             let controllers = vec![Pfsm::new(spec); n];
+            let mut sim = Simulation::new(mission, controllers, key.model, key.seed)
+                .map_err(EvalError::Placement)?;
+            sim.run(ticks);
+            (sim.score(), sim.diagnostics())
+        }
+        ControlSoftware::Network(network) => {
+            let controllers = vec![NeuralController::new(network.clone()); n];
             let mut sim = Simulation::new(mission, controllers, key.model, key.seed)
                 .map_err(EvalError::Placement)?;
             sim.run(ticks);

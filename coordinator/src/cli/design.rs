@@ -7,7 +7,7 @@ use super::options::{MissionArgs, thread_pool};
 use crate::engine::{self, EngineError, JobSpec};
 use crate::evaluator::local::LocalEvaluator;
 use crate::irace::iterated::{RacingOptions, TestKind};
-use crate::methods::{self, RacingJobOptions};
+use crate::methods::{self, EvoJobOptions, RacingJobOptions};
 use crate::optimizer::Progress;
 use crate::store::{JobStatus, Store};
 use crate::summary::Summary;
@@ -24,7 +24,7 @@ use std::time::Instant;
 /// Arguments of `arlequin design`.
 #[derive(Debug, clap::Args)]
 pub struct DesignArgs {
-    /// Design method (chocolate).
+    /// Design method: chocolate (iterated racing of PFSMs) or evostick (neuro-evolution).
     #[arg(long)]
     method: String,
     #[command(flatten)]
@@ -44,7 +44,7 @@ pub struct DesignArgs {
     /// Worker threads (0 = one per core). The result does not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
-    /// Non-elitist racing (irace 1.x behaviour, as in the Chocolate paper's era).
+    /// Non-elitist racing (irace 1.x behaviour, as in the Chocolate paper's era; chocolate only).
     #[arg(long)]
     non_elitist: bool,
     /// Statistical test of the races: f-test, t-test, t-test-bonferroni, t-test-holm.
@@ -66,6 +66,9 @@ struct Report {
     budget_used: u64,
     seed: u64,
     best: String,
+    /// The best network's weights (EvoStick), for `eval --network`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    best_weights: Option<Vec<f64>>,
     best_race_mean: f64,
     best_race_runs: u64,
     elites: Vec<Elite>,
@@ -111,8 +114,11 @@ fn racing_options(args: &DesignArgs) -> Result<RacingOptions, CliError> {
 /// Runs the command.
 pub fn run(args: DesignArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
-    let options = RacingJobOptions {
-        racing: racing_options(&args)?,
+    let options = match args.method.as_str() {
+        "evostick" => serde_json::to_value(EvoJobOptions::default()),
+        _ => serde_json::to_value(RacingJobOptions {
+            racing: racing_options(&args)?,
+        }),
     };
     let spec = JobSpec {
         method: args.method.clone(),
@@ -120,8 +126,7 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
         model: ModelParams::DESIGN,
         budget: args.budget,
         seed: args.seed,
-        options: serde_json::to_value(options)
-            .map_err(|e| CliError::from(anyhow::Error::from(e)))?,
+        options: options.map_err(|e| CliError::from(anyhow::Error::from(e)))?,
     };
     // Validates the method, its options and the budget before anything touches the disk.
     methods::optimizer(&spec).map_err(CliError::usage)?;
@@ -162,6 +167,10 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
         budget_used: r.budget_used,
         seed: spec.seed,
         best: r.elites.first().map(|c| c.text.clone()).unwrap_or_default(),
+        best_weights: r.elites.first().and_then(|c| match &c.control {
+            sim_core::ControlSoftware::Network(n) => Some(n.weights().to_vec()),
+            _ => None,
+        }),
         best_race_mean: r.mean_scores.first().copied().unwrap_or(f64::NAN),
         best_race_runs: r.runs.first().copied().unwrap_or(0),
         elites: r

@@ -7,6 +7,7 @@ use crate::summary::Summary;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
+use sim_core::controllers::neural::{Network, parse_network, print_network};
 use sim_core::controllers::pfsm::{FsmSpec, parse_config};
 use sim_core::rng::derive_run_seed;
 use sim_core::{ControlSoftware, EvalKey, MODEL_VERSION, ModelParams, evaluate};
@@ -17,8 +18,17 @@ pub struct EvalArgs {
     #[command(flatten)]
     mission: MissionArgs,
     /// The PFSM as an AutoMoDe configuration string, e.g. '--nstates 1 --s0 0 --rwm0 50'.
-    #[arg(long, allow_hyphen_values = true)]
-    fsm: String,
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        required_unless_present = "network",
+        conflicts_with = "network"
+    )]
+    fsm: Option<String>,
+    /// An EvoStick network instead: a JSON file with `"weights": [50 numbers]` (as `design
+    /// --method evostick --json` prints under `best_weights`), or a text file of 50 numbers.
+    #[arg(long)]
+    network: Option<std::path::PathBuf>,
     /// Number of runs; run i uses a seed derived from --seed and i.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     runs: u32,
@@ -45,7 +55,12 @@ struct Report {
     mission: String,
     robots: u32,
     duration_s: f64,
-    fsm: String,
+    /// The PFSM, canonical (absent for a network).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fsm: Option<String>,
+    /// The network's weights, canonical (absent for a PFSM).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    network: Option<String>,
     seed: u64,
     model_version: u32,
     runs: Vec<Run>,
@@ -55,9 +70,15 @@ struct Report {
 /// Runs the command.
 pub fn run(args: EvalArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
-    let fsm: FsmSpec =
-        parse_config(&args.fsm).map_err(|e| CliError::usage(format!("--fsm: {e}")))?;
-    let control = ControlSoftware::Fsm(fsm.clone());
+    let control = match (&args.fsm, &args.network) {
+        (Some(text), _) => {
+            let fsm: FsmSpec =
+                parse_config(text).map_err(|e| CliError::usage(format!("--fsm: {e}")))?;
+            ControlSoftware::Fsm(fsm)
+        }
+        (None, Some(path)) => ControlSoftware::Network(read_network(path)?),
+        (None, None) => return Err(CliError::usage("give --fsm or --network")),
+    };
     let keys: Vec<EvalKey> = (0..args.runs)
         .map(|i| EvalKey {
             control: control.clone(),
@@ -104,7 +125,14 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
         mission: args.mission.mission.clone(),
         robots: mission.robots,
         duration_s: f64::from(mission.ticks) / 10.0,
-        fsm: fsm.to_string(),
+        fsm: match &control {
+            ControlSoftware::Fsm(f) => Some(f.to_string()),
+            _ => None,
+        },
+        network: match &control {
+            ControlSoftware::Network(n) => Some(print_network(n)),
+            _ => None,
+        },
         seed: args.seed,
         model_version: MODEL_VERSION,
         runs,
@@ -131,7 +159,12 @@ fn print_text(r: &Report) {
         r.seed,
         r.model_version
     );
-    println!("fsm: {}", r.fsm);
+    if let Some(f) = &r.fsm {
+        println!("fsm: {f}");
+    }
+    if let Some(n) = &r.network {
+        println!("network: {n}");
+    }
     println!("{:>6}  {:>20}  {:>10}", "run", "seed", "score");
     for run in &r.runs {
         println!("{:>6}  {:>20}  {:>10.4}", run.index, run.seed, run.score);
@@ -141,4 +174,23 @@ fn print_text(r: &Report) {
         "mean {:.4}  sd {:.4}  median {:.4}  q1 {:.4}  q3 {:.4}  min {:.4}  max {:.4}",
         s.mean, s.sd, s.median, s.q1, s.q3, s.min, s.max
     );
+}
+
+/// Reads a network file: JSON with a `weights` array (or `best_weights`), or 50 numbers as text.
+fn read_network(path: &std::path::Path) -> Result<Network, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::usage(format!("--network {}: {e}", path.display())))?;
+    let bad = |e: String| CliError::usage(format!("--network {}: {e}", path.display()));
+    if text.trim_start().starts_with('{') {
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let weights = v
+            .get("weights")
+            .or_else(|| v.get("best_weights"))
+            .ok_or_else(|| bad("no `weights` array".into()))?;
+        let weights: Vec<f64> =
+            serde_json::from_value(weights.clone()).map_err(|e| bad(e.to_string()))?;
+        Network::from_slice(&weights).map_err(|e| bad(e.to_string()))
+    } else {
+        parse_network(&text).map_err(bad)
+    }
 }

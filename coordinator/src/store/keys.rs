@@ -100,6 +100,10 @@ pub fn control_text(control: &ControlSoftware) -> Result<String, String> {
             config::validate(spec).map_err(|e| e.to_string())?;
             Ok(format!("fsm {}", print_config(spec)))
         }
+        ControlSoftware::Network(n) => Ok(format!(
+            "network {}",
+            sim_core::controllers::neural::print_network(n)
+        )),
     }
 }
 

@@ -121,18 +121,32 @@ impl Store {
             Err(TryLockError::WouldBlock) => return Err(StoreError::InUse { path }),
             Err(TryLockError::Error(e)) => return Err(open_err(e)),
         }
-        let db = sled::Config::new()
-            .path(&path)
-            .cache_capacity(CACHE_CAPACITY)
-            .open()
-            .map_err(|e| match e {
-                // sled's own lock (a process that bypassed ours): its only signal is the text.
-                sled::Error::Io(io) if io.to_string().contains("could not acquire lock") => {
-                    StoreError::InUse { path: path.clone() }
+        // We hold the owner lock, so a sled lock still held can only be a handle of this process
+        // that was just dropped (sled's flusher lets go a moment later): wait for it briefly.
+        let mut attempt = 0;
+        let opened = loop {
+            let result = sled::Config::new()
+                .path(&path)
+                .cache_capacity(CACHE_CAPACITY)
+                .open();
+            match &result {
+                Err(sled::Error::Io(io))
+                    if io.to_string().contains("could not acquire lock") && attempt < 200 =>
+                {
+                    attempt += 1;
+                    std::thread::sleep(std::time::Duration::from_millis(10));
                 }
-                sled::Error::Io(io) => open_err(io),
-                e => StoreError::Sled(e),
-            })?;
+                _ => break result,
+            }
+        };
+        let db = opened.map_err(|e| match e {
+            // sled's own lock (a process that bypassed ours): its only signal is the text.
+            sled::Error::Io(io) if io.to_string().contains("could not acquire lock") => {
+                StoreError::InUse { path: path.clone() }
+            }
+            sled::Error::Io(io) => open_err(io),
+            e => StoreError::Sled(e),
+        })?;
         let meta = db.open_tree("meta")?;
         let store = Store {
             jobs: db.open_tree("jobs")?,

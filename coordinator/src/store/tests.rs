@@ -43,7 +43,7 @@ fn a_store_of_another_format_version_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     drop(Store::open(dir.path()).unwrap());
     let write_meta = |value: &[u8]| {
-        let db = sled::open(dir.path()).unwrap();
+        let db = reopen_raw(dir.path());
         db.open_tree("meta")
             .unwrap()
             .insert("format", value)
@@ -81,7 +81,7 @@ fn a_record_of_another_version_is_refused() {
         .create_job(&spec())
         .unwrap();
     {
-        let db = sled::open(dir.path()).unwrap();
+        let db = reopen_raw(dir.path());
         let jobs = db.open_tree("jobs").unwrap();
         let bytes = jobs.get(job.to_be_bytes()).unwrap().unwrap();
         let text = String::from_utf8(bytes.to_vec()).unwrap();
@@ -214,4 +214,16 @@ fn records_read_back_equal() {
         store.set_status(7, &JobStatus::Running),
         Err(StoreError::JobNotFound(7))
     ));
+}
+
+/// Opens the raw sled database once the store that used it has released it: sled's background
+/// flusher may hold the file lock for a moment after the last handle is dropped.
+fn reopen_raw(path: &std::path::Path) -> sled::Db {
+    for _ in 0..200 {
+        if let Ok(db) = sled::open(path) {
+            return db;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    sled::open(path).expect("the store released its database")
 }

@@ -169,6 +169,11 @@ pub enum ControlRecord {
         /// The configuration string.
         config: String,
     },
+    /// An EvoStick perceptron as its 50 weights in canonical text form.
+    Network {
+        /// The weights, space-separated.
+        weights: String,
+    },
 }
 
 impl ControlRecord {
@@ -177,6 +182,9 @@ impl ControlRecord {
         match c {
             ControlSoftware::Fsm(spec) => ControlRecord::Fsm {
                 config: print_config(spec),
+            },
+            ControlSoftware::Network(n) => ControlRecord::Network {
+                weights: sim_core::controllers::neural::print_network(n),
             },
         }
     }
@@ -187,6 +195,11 @@ impl ControlRecord {
             ControlRecord::Fsm { config } => parse_config(config)
                 .map(ControlSoftware::Fsm)
                 .map_err(|e| corrupt(what, format!("configuration `{config}`: {e}"))),
+            ControlRecord::Network { weights } => {
+                sim_core::controllers::neural::parse_network(weights)
+                    .map(ControlSoftware::Network)
+                    .map_err(|e| corrupt(what, format!("network: {e}")))
+            }
         }
     }
 }

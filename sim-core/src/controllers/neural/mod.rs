@@ -4,9 +4,11 @@
 
 pub mod inputs;
 pub mod network;
+pub mod text;
 
 pub use inputs::Rm11;
 pub use network::{Network, NetworkError};
+pub use text::{parse_network, print_network};
 
 use crate::controllers::Controller;
 use crate::rng::Rng;
