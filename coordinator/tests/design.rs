@@ -123,3 +123,88 @@ fn the_grammars_print_in_irace_format() {
     assert_eq!(v["parameters"].as_array().unwrap().len(), 121);
     assert!(bad(&["grammar", "vanilla"]).contains("chocolate, arlequin"));
 }
+
+#[test]
+fn an_evostick_design_gives_a_network_that_eval_accepts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = arlequin()
+        .args([
+            "design",
+            "--method",
+            "evostick",
+            "--mission",
+            "foraging",
+            "--budget",
+            "1000",
+            "--seed",
+            "2",
+            "--duration",
+            "5",
+            "--robots",
+            "4",
+            "--assess",
+            "2",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        v["budget_used"].as_u64(),
+        Some(1000),
+        "one generation of 100 x 10"
+    );
+    let weights = v["best_weights"].as_array().expect("weights").clone();
+    assert_eq!(weights.len(), 50);
+    let file = dir.path().join("net.json");
+    std::fs::write(&file, serde_json::json!({ "weights": weights }).to_string()).unwrap();
+    let out = arlequin()
+        .args([
+            "eval",
+            "--mission",
+            "foraging",
+            "--duration",
+            "5",
+            "--robots",
+            "4",
+            "--runs",
+            "2",
+            "--json",
+            "--network",
+        ])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let e: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(e["network"].as_str().unwrap().split(' ').count() == 50);
+    std::fs::write(&file, "1 2 3").unwrap();
+    let out = arlequin()
+        .args(["eval", "--mission", "foraging", "--network"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("50 weights"));
+    assert!(
+        bad(&[
+            "design",
+            "--method",
+            "evostick",
+            "--mission",
+            "foraging",
+            "--budget",
+            "999"
+        ])
+        .contains("generation")
+    );
+}
