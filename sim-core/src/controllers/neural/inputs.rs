@@ -28,9 +28,7 @@ use std::f64::consts::FRAC_1_SQRT_2;
 use glam::DVec2;
 
 use super::network::N_INPUTS;
-use crate::controllers::pfsm::rm12::{
-    GROUND_BLACK_SAMPLE, GROUND_HISTORY_STEPS, GROUND_MAJORITY, GROUND_WHITE_SAMPLE, RabBuffer,
-};
+use crate::controllers::pfsm::rm12::{GroundHistory, RabBuffer};
 use crate::rng::Rng;
 use crate::robot_api::Percept;
 use crate::sensors::ground::grey;
@@ -114,11 +112,8 @@ pub fn gray_value(rng: &mut Rng) -> f64 {
 pub struct Rm11 {
     proximity: [f64; 8],
     light: [f64; 8],
-    /// The (black, white) sample counts of each of the last 5 steps (ring; zero before the start)
-    /// and their totals.
-    ground_counts: [[u32; 2]; GROUND_HISTORY_STEPS],
-    ground_totals: [u32; 2],
-    ground_next: usize,
+    /// The last 5 steps of ground samples (shared with RM1.2).
+    ground: GroundHistory,
     rab: RabBuffer,
     neighbours: u32,
 }
@@ -135,9 +130,7 @@ impl Rm11 {
         Rm11 {
             proximity: [0.0; 8],
             light: [0.0; 8],
-            ground_counts: [[0; 2]; GROUND_HISTORY_STEPS],
-            ground_totals: [0; 2],
-            ground_next: 0,
+            ground: GroundHistory::default(),
             rab: RabBuffer::new(),
             neighbours: 0,
         }
@@ -147,9 +140,7 @@ impl Rm11 {
     pub fn reset(&mut self) {
         self.proximity = [0.0; 8];
         self.light = [0.0; 8];
-        self.ground_counts = [[0; 2]; GROUND_HISTORY_STEPS];
-        self.ground_totals = [0; 2];
-        self.ground_next = 0;
+        self.ground.reset();
         self.rab.reset();
         self.neighbours = 0;
     }
@@ -170,19 +161,7 @@ impl Rm11 {
     pub fn observe(&mut self, percept: &Percept<'_>) {
         self.rab.receive(percept.rab, percept.id);
         self.neighbours = self.rab.neighbour_count();
-        let mut counts = [0u32; 2];
-        for sample in percept.ground {
-            if sample < GROUND_BLACK_SAMPLE {
-                counts[0] += 1;
-            } else if sample > GROUND_WHITE_SAMPLE {
-                counts[1] += 1;
-            }
-        }
-        let old = std::mem::replace(&mut self.ground_counts[self.ground_next], counts);
-        self.ground_next = (self.ground_next + 1) % GROUND_HISTORY_STEPS;
-        for k in 0..2 {
-            self.ground_totals[k] = self.ground_totals[k] + counts[k] - old[k];
-        }
+        self.ground.push(percept.ground);
         self.light = percept.light;
         self.proximity = percept.proximity;
     }
@@ -190,13 +169,7 @@ impl Rm11 {
     /// The majority ground value shared by the three sensors: 0 (more than 10 of the last 15
     /// samples black), else 1 (more than 10 white), else 0.5. Gray for the first 3 steps.
     pub fn ground_majority(&self) -> f64 {
-        if self.ground_totals[0] > GROUND_MAJORITY {
-            0.0
-        } else if self.ground_totals[1] > GROUND_MAJORITY {
-            1.0
-        } else {
-            0.5
-        }
+        self.ground.majority()
     }
 
     /// Number of distinct neighbours heard in the last observed step.

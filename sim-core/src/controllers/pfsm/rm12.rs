@@ -8,8 +8,10 @@ use glam::DVec2;
 
 use crate::robot_api::{RabPacket, SENSOR_ANGLES};
 
+mod ground;
 mod rab_buffer;
 
+pub use ground::GroundHistory;
 pub use rab_buffer::{RAB_TIME_TO_LIVE, RabBuffer, RabEntry};
 
 /// Maximum wheel speed of the reference model, cm/s. Every behaviour scales its output to it.
@@ -58,11 +60,8 @@ pub struct Rm12 {
     trig: [DVec2; 8],
     proximity: [f64; 8],
     light: [f64; 8],
-    /// Ring over the last [`GROUND_HISTORY_STEPS`] steps: the (black, white) sample counts of each
-    /// step's ground triple (zero for steps not yet seen), and their running totals.
-    ground_counts: [[u32; 2]; GROUND_HISTORY_STEPS],
-    ground_totals: [u32; 2],
-    ground_next: usize,
+    /// The last [`GROUND_HISTORY_STEPS`] steps of ground samples.
+    ground_history: GroundHistory,
     /// The ternary ground reading, recomputed at each push.
     ground: f64,
     /// The RAB message buffer and this step's neighbour count.
@@ -82,9 +81,7 @@ impl Rm12 {
             trig: SENSOR_ANGLES.map(DVec2::from_angle),
             proximity: [0.0; 8],
             light: [0.0; 8],
-            ground_counts: [[0; 2]; GROUND_HISTORY_STEPS],
-            ground_totals: [0; 2],
-            ground_next: 0,
+            ground_history: GroundHistory::default(),
             ground: 0.5,
             rab: RabBuffer::new(),
         }
@@ -95,9 +92,7 @@ impl Rm12 {
     pub fn reset(&mut self) {
         self.proximity = [0.0; 8];
         self.light = [0.0; 8];
-        self.ground_counts = [[0; 2]; GROUND_HISTORY_STEPS];
-        self.ground_totals = [0; 2];
-        self.ground_next = 0;
+        self.ground_history.reset();
         self.ground = 0.5;
         self.rab.reset();
     }
@@ -127,27 +122,8 @@ impl Rm12 {
     /// give 1 (white), else 0.5 (gray). Deciding black or white needs at least 11 samples, so the reading is gray
     /// during the first 3 steps after a reset.
     pub fn push_ground(&mut self, ground: [f64; 3]) {
-        let mut counts = [0u32; 2];
-        for sample in ground {
-            if sample < GROUND_BLACK_SAMPLE {
-                counts[0] += 1;
-            } else if sample > GROUND_WHITE_SAMPLE {
-                counts[1] += 1;
-            }
-        }
-        // The step leaving the 5-step window (all zero while the window is filling up).
-        let old = std::mem::replace(&mut self.ground_counts[self.ground_next], counts);
-        self.ground_next = (self.ground_next + 1) % GROUND_HISTORY_STEPS;
-        let [black, white] = &mut self.ground_totals;
-        *black = *black + counts[0] - old[0];
-        *white = *white + counts[1] - old[1];
-        self.ground = if *black > GROUND_MAJORITY {
-            0.0
-        } else if *white > GROUND_MAJORITY {
-            1.0
-        } else {
-            0.5
-        };
+        self.ground_history.push(ground);
+        self.ground = self.ground_history.majority();
     }
 
     /// Stores this step's 8 light readings.
