@@ -253,11 +253,23 @@ fn run_engine(
     let cancel = Arc::new(AtomicBool::new(false));
     let started = Instant::now();
     let outcome = runtime.block_on(async {
+        // Ctrl-C or SIGTERM (docker stop): stop between race steps with everything flushed.
         let flag = cancel.clone();
         tokio::spawn(async move {
-            if tokio::signal::ctrl_c().await.is_ok() {
-                flag.store(true, Ordering::SeqCst);
+            let terminate = async {
+                match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+                    Ok(mut s) => {
+                        s.recv().await;
+                    }
+                    Err(_) => std::future::pending::<()>().await,
+                }
+            };
+            tokio::select! {
+                _ = tokio::signal::ctrl_c() => {}
+                _ = terminate => {}
             }
+            tracing::warn!("stopping after the current batch; the store keeps everything");
+            flag.store(true, Ordering::SeqCst);
         });
         engine::run(
             job,
