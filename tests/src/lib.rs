@@ -22,7 +22,7 @@ pub fn arlequin_bin() -> std::path::PathBuf {
         .and_then(|d| d.parent())
         .expect("target profile directory");
     let bin = profile_dir.join(format!("arlequin{}", std::env::consts::EXE_SUFFIX));
-    if !bin.exists() {
+    if !bin.exists() || older_than_sources(&bin) {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = std::process::Command::new(cargo);
         cmd.args(["build", "-p", "coordinator", "--bin", "arlequin"]);
@@ -36,4 +36,30 @@ pub fn arlequin_bin() -> std::path::PathBuf {
         assert!(status.success(), "building arlequin failed");
     }
     bin
+}
+
+/// Whether `bin` is older than any source file of the crates it is built from.
+fn older_than_sources(bin: &std::path::Path) -> bool {
+    fn newest(dir: &std::path::Path) -> std::time::SystemTime {
+        let mut t = std::time::SystemTime::UNIX_EPOCH;
+        if let Ok(entries) = std::fs::read_dir(dir) {
+            for e in entries.flatten() {
+                let p = e.path();
+                let m = if p.is_dir() {
+                    newest(&p)
+                } else {
+                    e.metadata().and_then(|m| m.modified()).unwrap_or(t)
+                };
+                t = t.max(m);
+            }
+        }
+        t
+    }
+    let built = std::fs::metadata(bin)
+        .and_then(|m| m.modified())
+        .unwrap_or(std::time::SystemTime::UNIX_EPOCH);
+    let root = workspace_root();
+    ["coordinator/src", "sim-core/src"]
+        .iter()
+        .any(|d| newest(&root.join(d)) > built)
 }

@@ -254,10 +254,12 @@ fn run_engine(
     let started = Instant::now();
     let outcome = runtime.block_on(async {
         // Ctrl-C or SIGTERM (docker stop): stop between race steps with everything flushed.
+        // The SIGTERM handler is registered here, before the first batch, not in the task.
         let flag = cancel.clone();
+        let terminate = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate());
         tokio::spawn(async move {
-            let terminate = async {
-                match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            let terminated = async {
+                match terminate {
                     Ok(mut s) => {
                         s.recv().await;
                     }
@@ -266,7 +268,7 @@ fn run_engine(
             };
             tokio::select! {
                 _ = tokio::signal::ctrl_c() => {}
-                _ = terminate => {}
+                _ = terminated => {}
             }
             tracing::warn!("stopping after the current batch; the store keeps everything");
             flag.store(true, Ordering::SeqCst);

@@ -160,3 +160,50 @@ fn a_store_of_another_design_is_refused_and_left_untouched() {
     // The original design is still there and complete.
     assert_eq!(design(&store)["simulated_now"].as_u64(), Some(0));
 }
+
+#[test]
+fn sigterm_stops_a_design_cleanly_and_it_resumes() {
+    let base = tempfile::tempdir().expect("temp dir");
+    let store = base.path().join("terminated");
+    let mut child = Command::new(tests::arlequin_bin())
+        .args(ARGS)
+        .arg("--store")
+        .arg(&store)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("arlequin starts");
+    // Once the store exists the design is under way (the signal handlers are set first).
+    let started = Instant::now();
+    while !store.join("arlequin.lock").exists() && started.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let finished_early = child.try_wait().expect("status").is_some();
+    if !finished_early {
+        let status = Command::new("kill")
+            .arg("-TERM")
+            .arg(child.id().to_string())
+            .status()
+            .expect("kill runs");
+        assert!(status.success());
+    }
+    let out = child.wait_with_output().expect("exits");
+    if !finished_early && out.status.code() == Some(130) {
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("resume"), "{err}");
+    } else {
+        assert!(
+            out.status.success() || out.status.code() == Some(130),
+            "{:?}",
+            out.status
+        );
+    }
+    let resumed = design(&store);
+    assert!(
+        resumed["best"]
+            .as_str()
+            .expect("a design")
+            .starts_with("--nstates")
+    );
+}
