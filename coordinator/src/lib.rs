@@ -19,6 +19,7 @@ pub mod evaluator;
 pub mod evo;
 pub mod irace;
 pub mod methods;
+pub mod modules;
 pub mod optimizer;
 pub mod space;
 pub mod store;

@@ -3,10 +3,12 @@
 //! the Arlequin FSM calls [`NeuralController::enter`] when it enters the module's state.
 
 pub mod inputs;
+pub mod neat;
 pub mod network;
 pub mod text;
 
 pub use inputs::Rm11;
+pub use neat::{NeatError, NeatErrorKind, read_neat_genome, write_neat_genome};
 pub use network::{Network, NetworkError};
 pub use text::{parse_network, print_network};
 
