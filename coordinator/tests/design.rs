@@ -208,3 +208,67 @@ fn an_evostick_design_gives_a_network_that_eval_accepts() {
         .contains("generation")
     );
 }
+
+#[test]
+fn module_generation_writes_a_valid_set_and_resumes_from_its_store() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = dir.path().join("store");
+    let run = |out: &std::path::Path| {
+        let o = arlequin()
+            .args([
+                "modules",
+                "generate",
+                "--budget-per-design",
+                "1000",
+                "--designs",
+                "2",
+                "--reevaluations",
+                "2",
+                "--seed",
+                "4",
+                "--robots",
+                "3",
+                "--duration",
+                "3",
+                "--out",
+            ])
+            .arg(out)
+            .arg("--store")
+            .arg(&store)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
+    run(&a);
+    run(&b); // every design replays from the store
+    let set = coordinator::modules::ModuleSet::read(&a).unwrap();
+    assert_eq!(set.modules.len(), 6);
+    assert_eq!(set.modules[0].provenance.design_scores.len(), 2);
+    assert_eq!(
+        std::fs::read(&a).unwrap(),
+        std::fs::read(&b).unwrap(),
+        "resumed generation is identical"
+    );
+    let neat = dir.path().join("neat");
+    let o = arlequin()
+        .args(["modules", "export-neat", "--modules"])
+        .arg(&a)
+        .arg("--dir")
+        .arg(&neat)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(neat.join("antiphototaxis").exists() && neat.join("repulsion").exists());
+    assert!(
+        bad(&[
+            "modules",
+            "generate",
+            "--budget-per-design",
+            "999",
+            "--out",
+            "/tmp/x.json"
+        ])
+        .contains("generation")
+    );
+}

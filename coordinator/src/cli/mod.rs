@@ -7,6 +7,7 @@ mod design;
 mod eval;
 mod grammar;
 mod missions;
+mod modules;
 mod options;
 
 use clap::{Parser, Subcommand};
@@ -28,6 +29,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Print a built-in grammar (chocolate, arlequin) as an irace parameter file, or as JSON.
     Grammar(grammar::GrammarArgs),
+    /// Generate Arlequin's neural modules with EvoStick, or export them as NEAT genomes.
+    Modules(modules::ModulesArgs),
     /// List the missions.
     Missions(missions::MissionsArgs),
     /// Measure simulation speed (single-threaded robot-steps per second).
@@ -71,6 +74,7 @@ pub fn main() -> ExitCode {
         Command::Eval(a) => eval::run(a),
         Command::Grammar(a) => grammar::run(a),
         Command::Missions(a) => missions::run(a),
+        Command::Modules(a) => modules::run(a),
         Command::Bench(a) => bench::run(a),
     };
     match result {
