@@ -3,9 +3,8 @@
 //! instances and its assessment on fresh seeds.
 
 use super::CliError;
-use super::options::{MissionArgs, thread_pool};
+use super::options::{MissionArgs, engine_parts, store_dir, thread_pool};
 use crate::engine::{self, EngineError, JobSpec};
-use crate::evaluator::local::LocalEvaluator;
 use crate::irace::iterated::{RacingOptions, TestKind};
 use crate::methods::{self, EvoJobOptions, RacingJobOptions};
 use crate::optimizer::Progress;
@@ -130,16 +129,7 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
     };
     // Validates the method, its options and the budget before anything touches the disk.
     methods::optimizer(&spec).map_err(CliError::usage)?;
-    let (dir, temporary) = match &args.store {
-        Some(d) => (d.clone(), false),
-        None => {
-            let nanos = std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map_or(0, |d| d.as_nanos());
-            let name = format!("arlequin-design-{}-{nanos}", std::process::id());
-            (std::env::temp_dir().join(name), true)
-        }
-    };
+    let (dir, temporary) = store_dir(&args.store, "design");
     let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
     let job = find_or_create_job(&store, &spec, &dir)?;
     let started = Instant::now();
@@ -237,18 +227,7 @@ fn run_engine(
     job: u64,
 ) -> Result<engine::EngineOutcome, CliError> {
     let optimizer = methods::optimizer(spec).map_err(CliError::usage)?;
-    let evaluator = LocalEvaluator::new(args.threads).map_err(|e| CliError {
-        code: 1,
-        message: e.to_string(),
-    })?;
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .map_err(|e| CliError {
-            code: 1,
-            message: format!("cannot start the runtime: {e}"),
-        })?;
+    let (runtime, evaluator) = engine_parts(args.threads)?;
     let bar = progress_bar(spec.budget);
     let cancel = Arc::new(AtomicBool::new(false));
     let started = Instant::now();

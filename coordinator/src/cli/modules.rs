@@ -4,9 +4,8 @@
 //! one store, so an interrupted generation resumes where it stopped.
 
 use super::CliError;
-use super::options::{mission_spec, thread_pool};
+use super::options::{engine_parts, mission_spec, store_dir, thread_pool};
 use crate::engine::{self, JobSpec};
-use crate::evaluator::local::LocalEvaluator;
 use crate::methods::{self, EvoJobOptions};
 use crate::modules::{Module, ModuleSet, Provenance};
 use crate::store::Store;
@@ -120,26 +119,9 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
     for b in 0..6 {
         methods::optimizer(&job_spec(&args, b, 0)?).map_err(CliError::usage)?;
     }
-    let (dir, temporary) = match &args.store {
-        Some(d) => (d.clone(), false),
-        None => (
-            std::env::temp_dir().join(format!("arlequin-modules-{}", std::process::id())),
-            true,
-        ),
-    };
+    let (dir, temporary) = store_dir(&args.store, "modules");
     let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
-    let evaluator = LocalEvaluator::new(args.threads).map_err(|e| CliError {
-        code: 1,
-        message: e.to_string(),
-    })?;
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .map_err(|e| CliError {
-            code: 1,
-            message: e.to_string(),
-        })?;
+    let (runtime, evaluator) = engine_parts(args.threads)?;
     let pool = thread_pool(args.threads)?;
     let total =
         6 * u64::from(args.designs) * (args.budget_per_design + u64::from(args.reevaluations));

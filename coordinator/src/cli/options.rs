@@ -63,3 +63,39 @@ pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, CliError> {
             message: format!("cannot start the thread pool: {e}"),
         })
 }
+
+/// The embedded engine's pieces: a small tokio runtime (the engine itself is light) and the
+/// in-process evaluator with `threads` simulation threads (0 = one per core).
+pub fn engine_parts(
+    threads: usize,
+) -> Result<
+    (
+        tokio::runtime::Runtime,
+        crate::evaluator::local::LocalEvaluator,
+    ),
+    CliError,
+> {
+    let internal = |message: String| CliError { code: 1, message };
+    let evaluator = crate::evaluator::local::LocalEvaluator::new(threads)
+        .map_err(|e| internal(e.to_string()))?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .map_err(|e| internal(format!("cannot start the runtime: {e}")))?;
+    Ok((runtime, evaluator))
+}
+
+/// A store directory: the one given, or a fresh temporary one (then `true`: delete it after).
+pub fn store_dir(given: &Option<std::path::PathBuf>, purpose: &str) -> (std::path::PathBuf, bool) {
+    match given {
+        Some(d) => (d.clone(), false),
+        None => {
+            let nanos = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos());
+            let name = format!("arlequin-{purpose}-{}-{nanos}", std::process::id());
+            (std::env::temp_dir().join(name), true)
+        }
+    }
+}
