@@ -555,7 +555,19 @@ impl Optimizer for IteratedRacing {
     }
 
     fn progress(&self) -> Progress {
-        let best_mean = self.elites.first().map(|&e| self.mean_score(e).0);
+        // The best elite so far; in the first race, the best mean among the alive candidates.
+        let race_best = self.racing.as_ref().and_then(|r| {
+            (0..r.columns.len())
+                .filter(|&c| r.race.alive()[c])
+                .map(|c| self.mean_score(r.columns[c]).0)
+                .filter(|m| m.is_finite())
+                .max_by(f64::total_cmp)
+        });
+        let best_mean = self
+            .elites
+            .first()
+            .map(|&e| self.mean_score(e).0)
+            .or(race_best);
         let (step, alive) = match &self.racing {
             Some(r) => (
                 r.race.position() as u32,
