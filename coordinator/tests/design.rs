@@ -272,3 +272,43 @@ fn module_generation_writes_a_valid_set_and_resumes_from_its_store() {
         .contains("generation")
     );
 }
+
+#[test]
+fn eval_and_assessment_take_the_pseudo_reality_model() {
+    let base = [
+        "eval",
+        "--mission",
+        "foraging",
+        "--fsm",
+        "--nstates 1 --s0 2",
+        "--runs",
+        "3",
+        "--duration",
+        "10",
+        "--json",
+        "--model",
+    ];
+    let run = |model: &str| {
+        let mut args = base.to_vec();
+        args.push(model);
+        let out = arlequin().args(&args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["model"], model);
+        v["runs"].clone()
+    };
+    assert_ne!(run("design"), run("pseudo-reality"));
+    let mut args = base.to_vec();
+    args.push("reality");
+    assert!(bad(&args).contains("pseudo-reality"));
+    let mut design = SMALL.to_vec();
+    design.extend(["--assess-model", "pseudo-reality"]);
+    let out = arlequin().args(&design).output().unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["assessment"]["model"], "pseudo-reality");
+}

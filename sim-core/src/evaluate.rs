@@ -1,9 +1,11 @@
 //! The one pure entry point: `evaluate(key)` runs a whole simulation and returns its score.
 
+use crate::controllers::Controller;
 use crate::controllers::neural::{Network, NeuralController};
 use crate::controllers::pfsm::{FsmSpec, Pfsm};
 use crate::missions::{MissionKind, MissionSpec};
 use crate::params::{MODEL_VERSION, ModelParams};
+use crate::pseudo_reality::Distorted;
 use crate::simulation::{Diagnostics, Simulation};
 use serde::{Deserialize, Serialize};
 
@@ -74,19 +76,13 @@ pub fn evaluate(key: &EvalKey) -> Result<Evaluation, EvalError> {
         ControlSoftware::Fsm(spec) => {
             crate::controllers::pfsm::config::validate(spec)
                 .map_err(|e| EvalError::Control(e.to_string()))?;
-            let controllers = vec![Pfsm::new(spec); n];
-            let mut sim = Simulation::new(mission, controllers, key.model, key.seed)
-                .map_err(EvalError::Placement)?;
-            sim.run(ticks);
-            (sim.score(), sim.diagnostics())
+            run(mission, vec![Pfsm::new(spec); n], key)?
         }
-        ControlSoftware::Network(network) => {
-            let controllers = vec![NeuralController::new(network.clone()); n];
-            let mut sim = Simulation::new(mission, controllers, key.model, key.seed)
-                .map_err(EvalError::Placement)?;
-            sim.run(ticks);
-            (sim.score(), sim.diagnostics())
-        }
+        ControlSoftware::Network(network) => run(
+            mission,
+            vec![NeuralController::new(network.clone()); n],
+            key,
+        )?,
     };
     Ok(Evaluation {
         score,
@@ -94,4 +90,29 @@ pub fn evaluate(key: &EvalKey) -> Result<Evaluation, EvalError> {
         model_version: MODEL_VERSION,
         diagnostics,
     })
+}
+
+/// Runs one simulation of `controllers`, each seen through its robot's pseudo-reality
+/// distortion when the model has one.
+fn run<C: Controller>(
+    mission: MissionKind,
+    controllers: Vec<C>,
+    key: &EvalKey,
+) -> Result<(f64, Diagnostics), EvalError> {
+    let d = key.model.distortion;
+    if d.is_none() {
+        let mut sim = Simulation::new(mission, controllers, key.model, key.seed)
+            .map_err(EvalError::Placement)?;
+        sim.run(key.mission.ticks);
+        return Ok((sim.score(), sim.diagnostics()));
+    }
+    let wrapped = controllers
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| Distorted::new(c, &d, key.seed, i as u64))
+        .collect();
+    let mut sim =
+        Simulation::new(mission, wrapped, key.model, key.seed).map_err(EvalError::Placement)?;
+    sim.run(key.mission.ticks);
+    Ok((sim.score(), sim.diagnostics()))
 }

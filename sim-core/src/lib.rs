@@ -23,6 +23,7 @@ pub mod geometry;
 pub mod missions;
 pub mod params;
 pub mod physics;
+pub mod pseudo_reality;
 pub mod rng;
 pub mod robot_api;
 pub mod sensors;

@@ -64,6 +64,9 @@ pub struct ModelParams {
     pub rab_loss_probability: f64,
     /// Range-and-bearing range, centre to centre, m.
     pub rab_range_m: f64,
+    /// Per-robot distortions of pseudo-reality (none in the design model).
+    #[serde(default)]
+    pub distortion: crate::pseudo_reality::Distortion,
 }
 
 impl ModelParams {
@@ -75,6 +78,17 @@ impl ModelParams {
         ground_noise: 0.05,
         rab_loss_probability: 0.85,
         rab_range_m: 0.7,
+        distortion: crate::pseudo_reality::Distortion::NONE,
+    };
+
+    /// Pseudo-reality: the noise the IRIDIA code uses for it (wheels 0.15, message loss 0.90,
+    /// light 0.9) and the project's per-robot distortions ([`crate::pseudo_reality`]).
+    pub const PSEUDO_REALITY: ModelParams = ModelParams {
+        wheel_noise_sd: 0.15,
+        light_noise: 0.9,
+        rab_loss_probability: 0.90,
+        distortion: crate::pseudo_reality::Distortion::PSEUDO_REALITY,
+        ..ModelParams::DESIGN
     };
 
     /// Checks that every parameter is finite and in its meaningful range.
@@ -92,7 +106,7 @@ impl ModelParams {
                 return Err(format!("{name} = {v} is outside [{lo}, {hi}]"));
             }
         }
-        Ok(())
+        self.distortion.validate()
     }
 }
 

@@ -40,6 +40,9 @@ pub struct DesignArgs {
     /// Fresh seeds on which the best design is assessed at the end (0 = none).
     #[arg(long, default_value_t = 100)]
     assess: u32,
+    /// Model of the assessment (the design always uses the design model): design or pseudo-reality.
+    #[arg(long, default_value = "design")]
+    assess_model: String,
     /// Worker threads (0 = one per core). The result does not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -86,6 +89,7 @@ struct Elite {
 
 #[derive(Debug, Serialize)]
 struct Assessment {
+    model: String,
     seeds: u32,
     scores: Vec<f64>,
     summary: Summary,
@@ -317,11 +321,12 @@ fn assess(
     if args.assess == 0 {
         return Ok(None);
     }
+    let model = super::options::model(&args.assess_model)?;
     let keys: Vec<EvalKey> = (0..args.assess)
         .map(|i| EvalKey {
             control: best.control.clone(),
             mission: spec.mission,
-            model: spec.model,
+            model,
             seed: derive_run_seed(spec.seed ^ 0xA55E_55ED_0000_0000, u64::from(i)),
         })
         .collect();
@@ -337,6 +342,7 @@ fn assess(
     })?;
     let summary = Summary::of(&scores).expect("at least one seed");
     Ok(Some(Assessment {
+        model: args.assess_model.clone(),
         seeds: args.assess,
         scores,
         summary,

@@ -10,7 +10,7 @@ use serde::Serialize;
 use sim_core::controllers::neural::{Network, parse_network, print_network};
 use sim_core::controllers::pfsm::{FsmSpec, parse_config};
 use sim_core::rng::derive_run_seed;
-use sim_core::{ControlSoftware, EvalKey, MODEL_VERSION, ModelParams, evaluate};
+use sim_core::{ControlSoftware, EvalKey, MODEL_VERSION, evaluate};
 
 /// Arguments of `arlequin eval`.
 #[derive(Debug, clap::Args)]
@@ -32,6 +32,9 @@ pub struct EvalArgs {
     /// Number of runs; run i uses a seed derived from --seed and i.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     runs: u32,
+    /// Simulation model: design, or pseudo-reality (stronger noise and per-robot distortions).
+    #[arg(long, default_value = "design")]
+    model: String,
     /// Seed of the batch of runs.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -62,6 +65,7 @@ struct Report {
     #[serde(skip_serializing_if = "Option::is_none")]
     network: Option<String>,
     seed: u64,
+    model: String,
     model_version: u32,
     runs: Vec<Run>,
     summary: Summary,
@@ -79,11 +83,12 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
         (None, Some(path)) => ControlSoftware::Network(read_network(path)?),
         (None, None) => return Err(CliError::usage("give --fsm or --network")),
     };
+    let model = super::options::model(&args.model)?;
     let keys: Vec<EvalKey> = (0..args.runs)
         .map(|i| EvalKey {
             control: control.clone(),
             mission,
-            model: ModelParams::DESIGN,
+            model,
             seed: derive_run_seed(args.seed, u64::from(i)),
         })
         .collect();
@@ -134,6 +139,7 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
             _ => None,
         },
         seed: args.seed,
+        model: args.model.clone(),
         model_version: MODEL_VERSION,
         runs,
         summary,
@@ -151,12 +157,13 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
 
 fn print_text(r: &Report) {
     println!(
-        "{}: {} robots, {} s, {} runs from seed {} (model v{})",
+        "{}: {} robots, {} s, {} runs from seed {} ({} model v{})",
         r.mission,
         r.robots,
         r.duration_s,
         r.runs.len(),
         r.seed,
+        r.model,
         r.model_version
     );
     if let Some(f) = &r.fsm {

@@ -99,3 +99,14 @@ pub fn store_dir(given: &Option<std::path::PathBuf>, purpose: &str) -> (std::pat
         }
     }
 }
+
+/// The simulation model named on the command line: `design` or `pseudo-reality`.
+pub fn model(name: &str) -> Result<sim_core::ModelParams, CliError> {
+    match name {
+        "design" => Ok(sim_core::ModelParams::DESIGN),
+        "pseudo-reality" => Ok(sim_core::ModelParams::PSEUDO_REALITY),
+        other => Err(CliError::usage(format!(
+            "--model {other}: allowed design, pseudo-reality"
+        ))),
+    }
+}

@@ -60,6 +60,7 @@ impl StoredKey {
             ground_noise,
             rab_loss_probability,
             rab_range_m,
+            distortion,
         } = model;
         let mut s = String::with_capacity(256);
         // Writing to a String cannot fail.
@@ -72,6 +73,21 @@ impl StoredKey {
              rab-range-m={rab_range_m} seed={seed} control=",
             id.name()
         );
+        if !distortion.is_none() {
+            // Only pseudo-reality keys carry it, so design-model keys are unchanged.
+            let sim_core::pseudo_reality::Distortion {
+                proximity_power,
+                range_power,
+                wheels_power,
+                wheels_max_alpha,
+            } = *distortion;
+            s.insert_str(
+                s.len() - " control=".len(),
+                &format!(
+                    " distortion={proximity_power},{range_power},{wheels_power},{wheels_max_alpha}"
+                ),
+            );
+        }
         s.push_str(&control_text(control)?);
         Ok(StoredKey(s))
     }

@@ -105,6 +105,7 @@ pub fn noiseless() -> ModelParams {
         ground_noise: 0.0,
         rab_loss_probability: 0.0,
         rab_range_m: 0.7,
+        distortion: sim_core::pseudo_reality::Distortion::NONE,
     }
 }
 

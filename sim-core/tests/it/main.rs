@@ -5,5 +5,6 @@ mod config;
 mod contacts;
 mod determinism;
 mod missions;
+mod pseudo_reality;
 mod sensors;
 mod training;

@@ -64,6 +64,9 @@ pub struct ModelRecord {
     pub rab_loss_probability: f64,
     /// `ModelParams::rab_range_m`.
     pub rab_range_m: f64,
+    /// `ModelParams::distortion` (pseudo-reality; absent in older records = none).
+    #[serde(default)]
+    pub distortion: [f64; 4],
 }
 
 impl ModelRecord {
@@ -75,7 +78,14 @@ impl ModelRecord {
             ground_noise,
             rab_loss_probability,
             rab_range_m,
+            distortion,
         } = *m;
+        let d = [
+            distortion.proximity_power,
+            distortion.range_power,
+            distortion.wheels_power,
+            distortion.wheels_max_alpha,
+        ];
         let f = |name, v| finite(JobRecord::KIND, name, v);
         Ok(ModelRecord {
             wheel_noise_sd: f("wheel_noise_sd", wheel_noise_sd)?,
@@ -84,6 +94,12 @@ impl ModelRecord {
             ground_noise: f("ground_noise", ground_noise)?,
             rab_loss_probability: f("rab_loss_probability", rab_loss_probability)?,
             rab_range_m: f("rab_range_m", rab_range_m)?,
+            distortion: [
+                f("distortion.proximity_power", d[0])?,
+                f("distortion.range_power", d[1])?,
+                f("distortion.wheels_power", d[2])?,
+                f("distortion.wheels_max_alpha", d[3])?,
+            ],
         })
     }
 
@@ -95,6 +111,12 @@ impl ModelRecord {
             ground_noise: self.ground_noise,
             rab_loss_probability: self.rab_loss_probability,
             rab_range_m: self.rab_range_m,
+            distortion: sim_core::pseudo_reality::Distortion {
+                proximity_power: self.distortion[0],
+                range_power: self.distortion[1],
+                wheels_power: self.distortion[2],
+                wheels_max_alpha: self.distortion[3],
+            },
         }
     }
 }

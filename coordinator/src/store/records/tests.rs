@@ -114,6 +114,12 @@ proptest! {
                 ground_noise: noise[3],
                 rab_loss_probability: noise[4],
                 rab_range_m: noise[5],
+                distortion: sim_core::pseudo_reality::Distortion {
+                    proximity_power: noise[0],
+                    range_power: noise[1],
+                    wheels_power: noise[2],
+                    wheels_max_alpha: noise[3],
+                },
             },
             budget: 5000,
             seed,
