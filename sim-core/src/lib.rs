@@ -14,6 +14,7 @@
 //!   module-training missions.
 //! - [`simulation`], [`physics`], [`sensors`], [`spatial`], [`arena`], [`world`]: one run.
 //! - [`evaluate`]: the pure entry point `evaluate(key)`.
+//! - [`pseudo_reality`]: the assessment model's per-robot distortions.
 #![warn(missing_docs)]
 
 pub mod arena;
