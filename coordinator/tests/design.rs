@@ -271,6 +271,40 @@ fn module_generation_writes_a_valid_set_and_resumes_from_its_store() {
         ])
         .contains("generation")
     );
+    // An Arlequin PFSM over the generated modules.
+    let arlequin_fsm = "--nstates 2 --s0 2 --n0 1 --n0x0 0 --c0x0 5 --p0x0 0.1 --s1 1";
+    let o = arlequin()
+        .args([
+            "eval",
+            "--mission",
+            "foraging",
+            "--runs",
+            "2",
+            "--duration",
+            "3",
+            "--robots",
+            "3",
+            "--json",
+            "--fsm",
+        ])
+        .arg(arlequin_fsm)
+        .arg("--modules")
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["fsm"], arlequin_fsm);
+    let e = bad(&[
+        "eval",
+        "--mission",
+        "foraging",
+        "--fsm",
+        "--nstates 1 --s0 0 --rwm0 5",
+        "--modules",
+        a.to_str().unwrap(),
+    ]);
+    assert!(e.contains("no behaviour parameters"), "{e}");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! The one pure entry point: `evaluate(key)` runs a whole simulation and returns its score.
 
 use crate::controllers::Controller;
+use crate::controllers::arlequin::{ArlequinFsm, Modules};
 use crate::controllers::neural::{Network, NeuralController};
 use crate::controllers::pfsm::{FsmSpec, Pfsm};
 use crate::missions::{MissionKind, MissionSpec};
@@ -18,6 +19,13 @@ pub enum ControlSoftware {
     Fsm(FsmSpec),
     /// An EvoStick perceptron (the same network on every robot).
     Network(Network),
+    /// An Arlequin PFSM (behaviour ids select modules) over six neural modules.
+    Arlequin {
+        /// The state machine; behaviour parameters are unused.
+        fsm: FsmSpec,
+        /// The modules, by behaviour id.
+        modules: Box<Modules>,
+    },
 }
 
 /// Everything a run depends on. Equal keys give bit-identical evaluations on any machine, thread
@@ -77,6 +85,12 @@ pub fn evaluate(key: &EvalKey) -> Result<Evaluation, EvalError> {
             crate::controllers::pfsm::config::validate(spec)
                 .map_err(|e| EvalError::Control(e.to_string()))?;
             run(mission, vec![Pfsm::new(spec); n], key)?
+        }
+        ControlSoftware::Arlequin { fsm, modules } => {
+            crate::controllers::pfsm::config::validate(fsm)
+                .map_err(|e| EvalError::Control(e.to_string()))?;
+            let modules = std::sync::Arc::new((**modules).clone());
+            run(mission, vec![ArlequinFsm::new(fsm, modules); n], key)?
         }
         ControlSoftware::Network(network) => run(
             mission,

@@ -8,7 +8,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::controllers::neural::{Network, parse_network, print_network};
-use sim_core::controllers::pfsm::{FsmSpec, parse_config};
+use sim_core::controllers::pfsm::{
+    FsmSpec, parse_arlequin_config, parse_config, print_arlequin_config,
+};
 use sim_core::rng::derive_run_seed;
 use sim_core::{ControlSoftware, EvalKey, MODEL_VERSION, evaluate};
 
@@ -29,6 +31,10 @@ pub struct EvalArgs {
     /// --method evostick --json` prints under `best_weights`), or a text file of 50 numbers.
     #[arg(long)]
     network: Option<std::path::PathBuf>,
+    /// An Arlequin module-set file: `--fsm` is then an Arlequin string (no behaviour
+    /// parameters; each state runs the module of its behaviour id).
+    #[arg(long, requires = "fsm")]
+    modules: Option<std::path::PathBuf>,
     /// Number of runs; run i uses a seed derived from --seed and i.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     runs: u32,
@@ -75,6 +81,17 @@ struct Report {
 pub fn run(args: EvalArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
     let control = match (&args.fsm, &args.network) {
+        (Some(text), _) if args.modules.is_some() => {
+            let path = args.modules.as_ref().expect("checked");
+            let set = crate::modules::ModuleSet::read(path)
+                .map_err(|e| CliError::usage(e.to_string()))?;
+            let fsm =
+                parse_arlequin_config(text).map_err(|e| CliError::usage(format!("--fsm: {e}")))?;
+            ControlSoftware::Arlequin {
+                fsm,
+                modules: Box::new(std::array::from_fn(|k| set.network(k))),
+            }
+        }
         (Some(text), _) => {
             let fsm: FsmSpec =
                 parse_config(text).map_err(|e| CliError::usage(format!("--fsm: {e}")))?;
@@ -132,6 +149,7 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
         duration_s: f64::from(mission.ticks) / 10.0,
         fsm: match &control {
             ControlSoftware::Fsm(f) => Some(f.to_string()),
+            ControlSoftware::Arlequin { fsm, .. } => Some(print_arlequin_config(fsm)),
             _ => None,
         },
         network: match &control {

@@ -116,6 +116,18 @@ pub fn control_text(control: &ControlSoftware) -> Result<String, String> {
             config::validate(spec).map_err(|e| e.to_string())?;
             Ok(format!("fsm {}", print_config(spec)))
         }
+        ControlSoftware::Arlequin { fsm, modules } => {
+            config::validate(fsm).map_err(|e| e.to_string())?;
+            let nets: Vec<String> = modules
+                .iter()
+                .map(sim_core::controllers::neural::print_network)
+                .collect();
+            Ok(format!(
+                "arlequin {} modules {}",
+                sim_core::controllers::pfsm::print_arlequin_config(fsm),
+                nets.join(" | ")
+            ))
+        }
         ControlSoftware::Network(n) => Ok(format!(
             "network {}",
             sim_core::controllers::neural::print_network(n)

@@ -1,5 +1,6 @@
 //! Control software: the `Controller` trait and its implementations (Chocolate's PFSM, EvoStick's perceptron).
 
+pub mod arlequin;
 pub mod neural;
 pub mod pfsm;
 

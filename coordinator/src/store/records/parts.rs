@@ -191,6 +191,13 @@ pub enum ControlRecord {
         /// The configuration string.
         config: String,
     },
+    /// An Arlequin PFSM: its canonical string and its six modules' weights.
+    Arlequin {
+        /// The Arlequin configuration string.
+        config: String,
+        /// Each module's weights, space-separated, by behaviour id.
+        modules: Vec<String>,
+    },
     /// An EvoStick perceptron as its 50 weights in canonical text form.
     Network {
         /// The weights, space-separated.
@@ -205,6 +212,13 @@ impl ControlRecord {
             ControlSoftware::Fsm(spec) => ControlRecord::Fsm {
                 config: print_config(spec),
             },
+            ControlSoftware::Arlequin { fsm, modules } => ControlRecord::Arlequin {
+                config: sim_core::controllers::pfsm::print_arlequin_config(fsm),
+                modules: modules
+                    .iter()
+                    .map(sim_core::controllers::neural::print_network)
+                    .collect(),
+            },
             ControlSoftware::Network(n) => ControlRecord::Network {
                 weights: sim_core::controllers::neural::print_network(n),
             },
@@ -217,6 +231,20 @@ impl ControlRecord {
             ControlRecord::Fsm { config } => parse_config(config)
                 .map(ControlSoftware::Fsm)
                 .map_err(|e| corrupt(what, format!("configuration `{config}`: {e}"))),
+            ControlRecord::Arlequin { config, modules } => {
+                let fsm = sim_core::controllers::pfsm::parse_arlequin_config(config)
+                    .map_err(|e| corrupt(what, format!("configuration `{config}`: {e}")))?;
+                let nets: Result<Vec<_>, _> = modules
+                    .iter()
+                    .map(|m| sim_core::controllers::neural::parse_network(m))
+                    .collect();
+                let nets = nets.map_err(|e| corrupt(what, format!("module: {e}")))?;
+                let modules: Box<[sim_core::controllers::neural::Network; 6]> =
+                    nets.try_into().map(Box::new).map_err(|v: Vec<_>| {
+                        corrupt(what, format!("{} modules, expected 6", v.len()))
+                    })?;
+                Ok(ControlSoftware::Arlequin { fsm, modules })
+            }
             ControlRecord::Network { weights } => {
                 sim_core::controllers::neural::parse_network(weights)
                     .map(ControlSoftware::Network)

@@ -9,6 +9,8 @@ pub mod fsm;
 pub mod rm12;
 pub mod spec;
 
-pub use config::{ConfigError, parse_config, print_config};
+pub use config::{
+    ConfigError, parse_arlequin_config, parse_config, print_arlequin_config, print_config,
+};
 pub use fsm::Pfsm;
 pub use spec::{BehaviourSpec, ConditionSpec, FsmSpec, StateSpec, TransitionSpec};

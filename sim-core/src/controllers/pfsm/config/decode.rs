@@ -87,13 +87,24 @@ impl<'a> StateBlock<'a> {
     }
 
     /// Decodes the closed block of state `self.index` of an `n`-state machine.
-    pub(super) fn decode(self, n: usize) -> Result<StateSpec, ConfigError> {
+    pub(super) fn decode(self, n: usize, modules: bool) -> Result<StateSpec, ConfigError> {
         let i = self.index;
         let s = &self.behaviour;
         let id = int_value(
             s,
             &IntRule::ids("behaviour id", BEHAVIOUR_NAMES.len(), behaviour_ids()),
         )?;
+        if modules {
+            let behaviour = match id {
+                0 => BehaviourSpec::Exploration { rwm: RWM_RANGE.0 },
+                1 => BehaviourSpec::Stop,
+                2 => BehaviourSpec::Phototaxis,
+                3 => BehaviourSpec::AntiPhototaxis,
+                4 => BehaviourSpec::Attraction { att: ALPHA_RANGE.0 },
+                _ => BehaviourSpec::Repulsion { rep: ALPHA_RANGE.0 },
+            };
+            return self.finish_state(behaviour, n);
+        }
         let name = BEHAVIOUR_NAMES.get(id as usize).copied().unwrap_or("?");
         for (slot, owner) in [(self.rwm, 0), (self.att, 4), (self.rep, 5)] {
             if let Some(p) = slot.filter(|_| id != owner) {
@@ -143,7 +154,12 @@ impl<'a> StateBlock<'a> {
                 }
             }
         };
+        self.finish_state(behaviour, n)
+    }
 
+    /// The transitions of the block, checked, with the decoded `behaviour`.
+    fn finish_state(self, behaviour: BehaviourSpec, n: usize) -> Result<StateSpec, ConfigError> {
+        let i = self.index;
         let declared = match &self.count {
             Some(c) => int_value(
                 c,

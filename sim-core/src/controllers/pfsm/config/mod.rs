@@ -55,8 +55,8 @@ use std::fmt;
 
 use super::spec::{BEHAVIOUR_NAMES, CONDITION_NAMES, FsmSpec};
 
-pub use parse::{parse_config, parse_tokens};
-pub use print::print_config;
+pub use parse::{parse_arlequin_config, parse_arlequin_tokens, parse_config, parse_tokens};
+pub use print::{print_arlequin_config, print_config};
 pub use validate::validate;
 
 /// An invalid configuration string (or an invalid [`FsmSpec`], from [`validate`]).

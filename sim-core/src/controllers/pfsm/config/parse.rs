@@ -25,7 +25,28 @@ pub fn parse_config(s: &str) -> Result<FsmSpec, ConfigError> {
 /// Errors name the first offending token in reading order, or the end of the input. This never
 /// panics, whatever the tokens.
 pub fn parse_tokens(tokens: &[&str]) -> Result<FsmSpec, ConfigError> {
-    let mut parser = Parser::default();
+    parse_tokens_in(tokens, false)
+}
+
+/// Parses an Arlequin configuration string (see [`parse_arlequin_tokens`]).
+pub fn parse_arlequin_config(s: &str) -> Result<FsmSpec, ConfigError> {
+    let tokens: Vec<&str> = s.split_whitespace().collect();
+    parse_arlequin_tokens(&tokens)
+}
+
+/// Parses an Arlequin configuration: the same grammar, but the states run neural modules, so
+/// `--rwm{i}`, `--att{i}` and `--rep{i}` are refused; the returned states carry the id of their
+/// module as a behaviour with canonical placeholder parameters (rwm 1, att 1, rep 1), which an
+/// Arlequin controller never reads.
+pub fn parse_arlequin_tokens(tokens: &[&str]) -> Result<FsmSpec, ConfigError> {
+    parse_tokens_in(tokens, true)
+}
+
+fn parse_tokens_in(tokens: &[&str], modules: bool) -> Result<FsmSpec, ConfigError> {
+    let mut parser = Parser {
+        modules,
+        ..Parser::default()
+    };
     let mut pos = 0;
     while pos < tokens.len() {
         let pair = read_pair(tokens, pos)?;
@@ -86,10 +107,19 @@ struct Parser<'a> {
     states: Vec<StateSpec>,
     /// The open state block.
     current: Option<StateBlock<'a>>,
+    /// Arlequin mode: states run modules and take no behaviour parameters.
+    modules: bool,
 }
 
 impl<'a> Parser<'a> {
     fn accept(&mut self, pair: Pair<'a>) -> Result<(), ConfigError> {
+        if self.modules && matches!(pair.key, Key::Rwm(_) | Key::Att(_) | Key::Rep(_)) {
+            return Err(pair.key_error(
+                "an Arlequin configuration takes no behaviour parameters: its states run neural \
+                 modules (0 exploration .. 5 repulsion)"
+                    .to_owned(),
+            ));
+        }
         if let Some(first) = self.seen.insert(pair.key, pair.pos) {
             return Err(pair.key_error(format!(
                 "duplicate key; it was already given at token {first}"
@@ -128,7 +158,7 @@ impl<'a> Parser<'a> {
                 )));
             }
             if let Some(block) = self.current.take() {
-                self.states.push(block.decode(n)?);
+                self.states.push(block.decode(n, self.modules)?);
             }
             self.current = Some(StateBlock::new(i, pair));
             return Ok(());
@@ -155,7 +185,7 @@ impl<'a> Parser<'a> {
             ));
         };
         if let Some(block) = self.current.take() {
-            self.states.push(block.decode(n)?);
+            self.states.push(block.decode(n, self.modules)?);
         }
         let m = self.states.len();
         if m < n {

@@ -16,6 +16,16 @@ use crate::controllers::pfsm::spec::{BehaviourSpec, ConditionSpec, FsmSpec};
 /// The spec is assumed to be valid (see [`validate`](super::validate)); for a valid spec,
 /// [`parse_config`](super::parse_config) gives it back exactly.
 pub fn print_config(spec: &FsmSpec) -> String {
+    print_in(spec, true)
+}
+
+/// The canonical string of an Arlequin PFSM: as [`print_config`], without behaviour parameters
+/// (its states run modules).
+pub fn print_arlequin_config(spec: &FsmSpec) -> String {
+    print_in(spec, false)
+}
+
+fn print_in(spec: &FsmSpec, parameters: bool) -> String {
     let mut out = Vec::new();
     let mut pair = |key: String, value: String| {
         out.push(key);
@@ -25,6 +35,7 @@ pub fn print_config(spec: &FsmSpec) -> String {
     for (i, state) in spec.states.iter().enumerate() {
         pair(format!("--s{i}"), state.behaviour.id().to_string());
         match state.behaviour {
+            _ if !parameters => {}
             BehaviourSpec::Exploration { rwm } => pair(format!("--rwm{i}"), rwm.to_string()),
             BehaviourSpec::Attraction { att } => pair(format!("--att{i}"), att.to_string()),
             BehaviourSpec::Repulsion { rep } => pair(format!("--rep{i}"), rep.to_string()),
