@@ -10,10 +10,10 @@ use crate::space::{Configuration, ParamSpace, automode, grammar};
 use serde::{Deserialize, Serialize};
 use sim_core::ControlSoftware;
 use sim_core::controllers::neural::{Network, print_network};
-use sim_core::controllers::pfsm::print_config;
+use sim_core::controllers::pfsm::{parse_arlequin_config, print_arlequin_config, print_config};
 
 /// The method names, in the order the CLI lists them.
-pub const METHODS: &[&str] = &["chocolate", "evostick"];
+pub const METHODS: &[&str] = &["chocolate", "evostick", "arlequin"];
 
 /// Method options stored in [`JobSpec::options`] for EvoStick.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
@@ -27,6 +27,16 @@ pub fn evostick_decoder(genome: &Genome) -> (ControlSoftware, String) {
     let network = Network::new(*genome).expect("the operators keep weights finite and in [-5, 5]");
     let text = print_network(&network);
     (ControlSoftware::Network(network), text)
+}
+
+/// Method options stored in [`JobSpec::options`] for Arlequin: the racing settings and the six
+/// modules' weights (part of the job's identity).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArlequinJobOptions {
+    /// Iterated racing settings.
+    pub racing: RacingOptions,
+    /// The 50 weights of each module, by behaviour id.
+    pub modules: Vec<Vec<f64>>,
 }
 
 /// Method options stored in [`JobSpec::options`] for the racing methods.
@@ -74,10 +84,39 @@ pub fn optimizer(spec: &JobSpec) -> Result<BoxedOptimizer, String> {
                 spec.seed,
             )?))
         }
-        "arlequin" => Err(format!(
-            "method `arlequin` is not available yet; allowed: {}",
-            METHODS.join(", ")
-        )),
+        "arlequin" => {
+            let options: ArlequinJobOptions = serde_json::from_value(spec.options.clone())
+                .map_err(|e| format!("invalid options for method arlequin: {e}"))?;
+            let nets: Vec<Network> = options
+                .modules
+                .iter()
+                .map(|w| Network::from_slice(w).map_err(|e| format!("invalid module: {e}")))
+                .collect::<Result<_, _>>()?;
+            let modules: Box<[Network; 6]> =
+                Box::new(nets.try_into().map_err(|v: Vec<Network>| {
+                    format!("{} modules given; Arlequin needs 6", v.len())
+                })?);
+            let decode = move |space: &ParamSpace, config: &Configuration| {
+                let text = automode::to_automode_string(space, config);
+                let fsm = parse_arlequin_config(&text).map_err(|e| e.to_string())?;
+                let text = print_arlequin_config(&fsm);
+                Ok((
+                    ControlSoftware::Arlequin {
+                        fsm,
+                        modules: modules.clone(),
+                    },
+                    text,
+                ))
+            };
+            let racing = IteratedRacing::new(
+                grammar::arlequin(),
+                decode,
+                options.racing,
+                spec.budget,
+                spec.seed,
+            )?;
+            Ok(Box::new(racing))
+        }
         other => Err(format!(
             "unknown method `{other}`; allowed: {}",
             METHODS.join(", ")

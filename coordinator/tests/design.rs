@@ -305,6 +305,48 @@ fn module_generation_writes_a_valid_set_and_resumes_from_its_store() {
         a.to_str().unwrap(),
     ]);
     assert!(e.contains("no behaviour parameters"), "{e}");
+    // An Arlequin design over them.
+    let o = arlequin()
+        .args([
+            "design",
+            "--method",
+            "arlequin",
+            "--mission",
+            "foraging",
+            "--budget",
+            "1100",
+            "--seed",
+            "3",
+            "--duration",
+            "3",
+            "--robots",
+            "3",
+            "--assess",
+            "2",
+            "--json",
+            "--modules",
+        ])
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let best = v["best"].as_str().unwrap();
+    assert!(
+        best.starts_with("--nstates") && !best.contains("--rwm") && !best.contains("--att"),
+        "{best}"
+    );
+    assert!(v["budget_used"].as_u64().unwrap() <= 1100);
+    let e = bad(&[
+        "design",
+        "--method",
+        "arlequin",
+        "--mission",
+        "foraging",
+        "--budget",
+        "1100",
+    ]);
+    assert!(e.contains("--modules"), "{e}");
 }
 
 #[test]

@@ -23,11 +23,15 @@ use std::time::Instant;
 /// Arguments of `arlequin design`.
 #[derive(Debug, clap::Args)]
 pub struct DesignArgs {
-    /// Design method: chocolate (iterated racing of PFSMs) or evostick (neuro-evolution).
+    /// Design method: chocolate (iterated racing of PFSMs), evostick (neuro-evolution) or
+    /// arlequin (iterated racing of PFSMs whose states run the neural modules of `--modules`).
     #[arg(long)]
     method: String,
     #[command(flatten)]
     mission: MissionArgs,
+    /// Arlequin's module-set file (from `arlequin modules generate`).
+    #[arg(long)]
+    modules: Option<PathBuf>,
     /// Simulation budget (runs); AutoMoDe uses 200000.
     #[arg(long)]
     budget: u64,
@@ -119,6 +123,19 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
     let options = match args.method.as_str() {
         "evostick" => serde_json::to_value(EvoJobOptions::default()),
+        "arlequin" => {
+            let path = args.modules.as_ref().ok_or_else(|| {
+                CliError::usage(
+                    "--method arlequin needs --modules FILE (a module set from `arlequin modules generate`)",
+                )
+            })?;
+            let set = crate::modules::ModuleSet::read(path)
+                .map_err(|e| CliError::usage(e.to_string()))?;
+            serde_json::to_value(crate::methods::ArlequinJobOptions {
+                racing: racing_options(&args)?,
+                modules: set.modules.iter().map(|m| m.weights.clone()).collect(),
+            })
+        }
         _ => serde_json::to_value(RacingJobOptions {
             racing: racing_options(&args)?,
         }),

@@ -125,7 +125,8 @@ impl UniformSource for Src<'_> {
 }
 
 /// Turns a sampled configuration into the control software a robot runs.
-pub type Decoder = fn(&ParamSpace, &Configuration) -> Result<(ControlSoftware, String), String>;
+pub type Decoder =
+    Box<dyn Fn(&ParamSpace, &Configuration) -> Result<(ControlSoftware, String), String> + Send>;
 
 #[derive(Debug, Clone)]
 struct Known {
@@ -175,7 +176,9 @@ impl IteratedRacing {
     /// when the budget is below irace's minimum for this space.
     pub fn new(
         space: ParamSpace,
-        decode: Decoder,
+        decode: impl Fn(&ParamSpace, &Configuration) -> Result<(ControlSoftware, String), String>
+        + Send
+        + 'static,
         options: RacingOptions,
         budget: u64,
         seed: u64,
@@ -192,7 +195,7 @@ impl IteratedRacing {
         let pairs = budget.div_ceil(n_min) as usize;
         let seeds = (0..pairs).map(|_| draw_seed(&mut rng)).collect();
         Ok(IteratedRacing {
-            decode,
+            decode: Box::new(decode),
             n_iter: nb_iterations(n_param, 0),
             mu: effective_mu(options.mu, options.first_test, 1),
             new_instances: options.elitist_new_instances,
