@@ -207,3 +207,69 @@ fn sigterm_stops_a_design_cleanly_and_it_resumes() {
             .starts_with("--nstates")
     );
 }
+
+/// An EvoStick design: 5 generations of 100 individuals x 10 runs, then the post-evaluation.
+const EVO_ARGS: &[&str] = &[
+    "design",
+    "--method",
+    "evostick",
+    "--mission",
+    "foraging",
+    "--budget",
+    "5000",
+    "--seed",
+    "5",
+    "--duration",
+    "20",
+    "--robots",
+    "6",
+    "--assess",
+    "3",
+    "--threads",
+    "2",
+    "--json",
+];
+
+fn run_evo(store: &std::path::Path) -> serde_json::Value {
+    let out = Command::new(tests::arlequin_bin())
+        .args(EVO_ARGS)
+        .arg("--store")
+        .arg(store)
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON report")
+}
+
+#[test]
+fn an_evolution_killed_mid_generation_resumes_to_the_uninterrupted_result() {
+    let base = tempfile::tempdir().expect("temp dir");
+    let reference = run_evo(&base.path().join("reference"));
+    let store = base.path().join("killed");
+    let mut child = Command::new(tests::arlequin_bin())
+        .args(EVO_ARGS)
+        .arg("--store")
+        .arg(&store)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("starts");
+    std::thread::sleep(Duration::from_millis(1500));
+    let _ = child.kill();
+    let _ = child.wait();
+    let resumed = run_evo(&store);
+    for field in [
+        "best",
+        "best_weights",
+        "best_race_mean",
+        "elites",
+        "assessment",
+        "budget_used",
+    ] {
+        assert_eq!(resumed[field], reference[field], "{field}");
+    }
+}
