@@ -271,6 +271,29 @@ fn module_generation_writes_a_valid_set_and_resumes_from_its_store() {
         ])
         .contains("generation")
     );
+    // The evidence table: one row per behaviour, three summaries each.
+    let o = arlequin()
+        .args([
+            "modules",
+            "evidence",
+            "--seeds",
+            "2",
+            "--robots",
+            "3",
+            "--duration",
+            "3",
+            "--json",
+            "--modules",
+        ])
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(rows.as_array().unwrap().len(), 6);
+    assert_eq!(rows[1]["behaviour"], "stop");
+    // Chocolate's stop behaviour does not move: the stop objective (minus displacement) is 0.
+    assert_eq!(rows[1]["chocolate"]["mean"].as_f64(), Some(0.0));
     // An Arlequin PFSM over the generated modules.
     let arlequin_fsm = "--nstates 2 --s0 2 --n0 1 --n0x0 0 --c0x0 5 --p0x0 0.1 --s1 1";
     let o = arlequin()

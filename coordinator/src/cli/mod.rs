@@ -5,6 +5,7 @@ mod bench;
 mod bench_design;
 mod design;
 mod eval;
+mod evidence;
 mod grammar;
 mod missions;
 mod modules;

@@ -39,6 +39,8 @@ pub struct ModulesArgs {
 enum ModulesCommand {
     /// Generate a module set with EvoStick (resumable with --store).
     Generate(GenerateArgs),
+    /// Each module's training objective vs Chocolate's behaviour vs random networks.
+    Evidence(super::evidence::EvidenceArgs),
     /// Write each module of a set as a NEAT 1.2 genome file (exploration, stop, ...).
     ExportNeat {
         /// The module-set file.
@@ -85,6 +87,7 @@ struct GenerateArgs {
 pub fn run(args: ModulesArgs) -> Result<(), CliError> {
     match args.command {
         ModulesCommand::Generate(g) => generate(g),
+        ModulesCommand::Evidence(e) => super::evidence::run(e),
         ModulesCommand::ExportNeat { modules, dir } => {
             let set = ModuleSet::read(&modules).map_err(|e| CliError::usage(e.to_string()))?;
             for p in set
