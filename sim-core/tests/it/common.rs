@@ -111,18 +111,33 @@ pub fn noiseless() -> ModelParams {
 
 /// A noiseless simulation of robots ((x, y), heading, (left, right) cm/s) in `mission`.
 pub fn sim_in(mission: Open, params: ModelParams, robots: &[Placed]) -> Simulation<Open, Fixed> {
+    placed(mission, params, robots, 1, true)
+}
+
+/// A run of `mission` with robots placed by hand, each controller driving its fixed wheel
+/// speeds; with `command_now` the speeds also act during the first step's physics (otherwise the
+/// first step runs the initial stopped command).
+pub fn placed<M: Mission>(
+    mission: M,
+    params: ModelParams,
+    robots: &[Placed],
+    seed: u64,
+    command_now: bool,
+) -> Simulation<M, Fixed> {
     let controllers = robots
         .iter()
         .map(|r| Fixed::new(Actuation::new(r.2.0, r.2.1)))
         .collect();
-    let mut s = Simulation::new(mission, controllers, params, 1).unwrap();
+    let mut s = Simulation::new(mission, controllers, params, seed).unwrap();
     let poses: Vec<_> = robots
         .iter()
         .map(|r| (DVec2::new(r.0.0, r.0.1), r.1))
         .collect();
     s.set_poses(&poses);
-    for (i, r) in robots.iter().enumerate() {
-        s.command(i, Actuation::new(r.2.0, r.2.1));
+    if command_now {
+        for (i, r) in robots.iter().enumerate() {
+            s.command(i, Actuation::new(r.2.0, r.2.1));
+        }
     }
     s
 }

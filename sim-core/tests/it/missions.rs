@@ -2,9 +2,9 @@
 //! trip), floor colours and light as the robots sense them, and the mission registry and option
 //! checks.
 
-use crate::common::{Fixed, Placed, noiseless};
+use crate::common::{Fixed, Placed, noiseless, placed};
 use glam::DVec2;
-use sim_core::robot_api::{Actuation, SENSOR_ANGLES};
+use sim_core::robot_api::SENSOR_ANGLES;
 use sim_core::sensors::ground::grey;
 use sim_core::{EvalError, MissionId, MissionKind, MissionSpec, Simulation};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -16,20 +16,7 @@ fn set_up(id: MissionId, robots: &[Placed]) -> Simulation<MissionKind, Fixed> {
         robots: robots.len() as u32,
         ..MissionSpec::new(id)
     };
-    let controllers = robots
-        .iter()
-        .map(|r| Fixed::new(Actuation::new(r.2.0, r.2.1)))
-        .collect();
-    let mut s = Simulation::new(MissionKind::new(&spec), controllers, noiseless(), 7).unwrap();
-    let poses: Vec<_> = robots
-        .iter()
-        .map(|r| (DVec2::new(r.0.0, r.0.1), r.1))
-        .collect();
-    s.set_poses(&poses);
-    for (i, r) in robots.iter().enumerate() {
-        s.command(i, Actuation::new(r.2.0, r.2.1));
-    }
-    s
+    placed(MissionKind::new(&spec), noiseless(), robots, 7, true)
 }
 
 /// Robots standing still at the given positions, all heading along +x.

@@ -2,13 +2,12 @@
 //! hand computation, their arena (gray floor, light on only for (anti-)phototaxis), the registry
 //! entries, and EvoStick networks running in them.
 
-use crate::common::{Fixed, Placed, noiseless};
+use crate::common::{Fixed, Placed, noiseless, placed};
 use glam::DVec2;
 use sim_core::arena::DODECAGON_APOTHEM_M;
 use sim_core::controllers::neural::network::N_WEIGHTS;
 use sim_core::controllers::neural::{Network, NeuralController};
 use sim_core::missions::{GRID_CELLS, Mission, TRAINING_LIGHT_POSITION_M};
-use sim_core::robot_api::Actuation;
 use sim_core::sensors::ground::grey;
 use sim_core::{MissionId, MissionKind, MissionSpec, Simulation};
 use std::f64::consts::FRAC_PI_2;
@@ -30,17 +29,7 @@ fn set_up(id: MissionId, robots: &[Placed]) -> Simulation<MissionKind, Fixed> {
         robots: robots.len() as u32,
         ..MissionSpec::new(id)
     };
-    let controllers = robots
-        .iter()
-        .map(|r| Fixed::new(Actuation::new(r.2.0, r.2.1)))
-        .collect();
-    let mut s = Simulation::new(MissionKind::new(&spec), controllers, noiseless(), 3).unwrap();
-    let poses: Vec<_> = robots
-        .iter()
-        .map(|r| (DVec2::new(r.0.0, r.0.1), r.1))
-        .collect();
-    s.set_poses(&poses);
-    s
+    placed(MissionKind::new(&spec), noiseless(), robots, 3, false)
 }
 
 /// Robots standing still at the given positions.
