@@ -56,6 +56,82 @@ pub fn chocolate_decoder(
     Ok((ControlSoftware::Fsm(fsm), text))
 }
 
+/// What a design asks for, as the CLI and the service receive it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignRequest {
+    /// Method name (see [`METHODS`]).
+    pub method: String,
+    /// The mission.
+    pub mission: sim_core::MissionSpec,
+    /// Budget in runs.
+    pub budget: u64,
+    /// Seed of the design.
+    pub seed: u64,
+    /// Racing methods: non-elitist racing.
+    pub non_elitist: bool,
+    /// Racing methods: the statistical test (`f-test`, `t-test`, `t-test-bonferroni`,
+    /// `t-test-holm`).
+    pub test: String,
+    /// Arlequin: the 50 weights of each of the six modules.
+    pub modules: Option<Vec<Vec<f64>>>,
+}
+
+/// Names of the racing tests, as accepted by [`test_kind`].
+pub const TESTS: &[&str] = &["f-test", "t-test", "t-test-bonferroni", "t-test-holm"];
+
+/// The racing test named `name`.
+pub fn test_kind(name: &str) -> Result<crate::irace::iterated::TestKind, String> {
+    use crate::irace::iterated::TestKind;
+    Ok(match name {
+        "f-test" => TestKind::FTest,
+        "t-test" => TestKind::TTest,
+        "t-test-bonferroni" => TestKind::TTestBonferroni,
+        "t-test-holm" => TestKind::TTestHolm,
+        t => return Err(format!("test `{t}`: allowed {}", TESTS.join(", "))),
+    })
+}
+
+/// The job spec of a design request, with the design model: the one construction shared by
+/// `arlequin design` and the service, so that equal requests give equal specs (and results).
+/// The error names the field (`method`, `test`, `modules`) and what is allowed.
+pub fn job_spec(request: &DesignRequest) -> Result<JobSpec, String> {
+    if !METHODS.contains(&request.method.as_str()) {
+        return Err(format!(
+            "method: unknown method `{}`; allowed: {}",
+            request.method,
+            METHODS.join(", ")
+        ));
+    }
+    let racing = RacingOptions {
+        elitist: !request.non_elitist,
+        test: test_kind(&request.test).map_err(|e| format!("test: {e}"))?,
+        ..RacingOptions::default()
+    };
+    let options = match (request.method.as_str(), &request.modules) {
+        ("arlequin", None) => {
+            return Err("modules: method arlequin needs a module set (six modules)".to_owned());
+        }
+        ("arlequin", Some(modules)) => serde_json::to_value(ArlequinJobOptions {
+            racing,
+            modules: modules.clone(),
+        }),
+        (method, Some(_)) => {
+            return Err(format!("modules: only method arlequin takes modules, not {method}"));
+        }
+        ("evostick", None) => serde_json::to_value(EvoJobOptions::default()),
+        (_, None) => serde_json::to_value(RacingJobOptions { racing }),
+    }
+    .map_err(|e| format!("options: {e}"))?;
+    Ok(JobSpec {
+        method: request.method.clone(),
+        mission: request.mission,
+        model: sim_core::ModelParams::DESIGN,
+        budget: request.budget,
+        seed: request.seed,
+        options,
+    })
+}
+
 /// The optimizer of a method, boxed so that the engine drives every method the same way.
 pub type BoxedOptimizer = Box<dyn Optimizer + Send>;
 

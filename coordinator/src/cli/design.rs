@@ -5,8 +5,7 @@
 use super::CliError;
 use super::options::{MissionArgs, engine_parts, store_dir, thread_pool};
 use crate::engine::{self, EngineError, JobSpec};
-use crate::irace::iterated::{RacingOptions, TestKind};
-use crate::methods::{self, EvoJobOptions, RacingJobOptions};
+use crate::methods;
 use crate::optimizer::Progress;
 use crate::store::{JobStatus, Store};
 use crate::summary::Summary;
@@ -14,7 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::rng::derive_run_seed;
-use sim_core::{EvalKey, ModelParams, evaluate};
+use sim_core::{EvalKey, evaluate};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -99,55 +98,35 @@ struct Assessment {
     summary: Summary,
 }
 
-fn racing_options(args: &DesignArgs) -> Result<RacingOptions, CliError> {
-    let test = match args.test.as_str() {
-        "f-test" => TestKind::FTest,
-        "t-test" => TestKind::TTest,
-        "t-test-bonferroni" => TestKind::TTestBonferroni,
-        "t-test-holm" => TestKind::TTestHolm,
-        t => {
-            return Err(CliError::usage(format!(
-                "--test {t}: allowed f-test, t-test, t-test-bonferroni, t-test-holm"
-            )));
-        }
-    };
-    Ok(RacingOptions {
-        elitist: !args.non_elitist,
-        test,
-        ..RacingOptions::default()
-    })
-}
-
 /// Runs the command.
 pub fn run(args: DesignArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
-    let options = match args.method.as_str() {
-        "evostick" => serde_json::to_value(EvoJobOptions::default()),
-        "arlequin" => {
-            let path = args.modules.as_ref().ok_or_else(|| {
-                CliError::usage(
-                    "--method arlequin needs --modules FILE (a module set from `arlequin modules generate`)",
-                )
-            })?;
-            let set = crate::modules::ModuleSet::read(path)
-                .map_err(|e| CliError::usage(e.to_string()))?;
-            serde_json::to_value(crate::methods::ArlequinJobOptions {
-                racing: racing_options(&args)?,
-                modules: set.modules.iter().map(|m| m.weights.clone()).collect(),
-            })
+    let modules = match (&args.modules, args.method.as_str()) {
+        (Some(path), _) => Some(
+            crate::modules::ModuleSet::read(path)
+                .map_err(|e| CliError::usage(e.to_string()))?
+                .modules
+                .iter()
+                .map(|m| m.weights.clone())
+                .collect(),
+        ),
+        (None, "arlequin") => {
+            return Err(CliError::usage(
+                "--method arlequin needs --modules FILE (a module set from `arlequin modules generate`)",
+            ));
         }
-        _ => serde_json::to_value(RacingJobOptions {
-            racing: racing_options(&args)?,
-        }),
+        (None, _) => None,
     };
-    let spec = JobSpec {
+    let spec = methods::job_spec(&methods::DesignRequest {
         method: args.method.clone(),
         mission,
-        model: ModelParams::DESIGN,
         budget: args.budget,
         seed: args.seed,
-        options: options.map_err(|e| CliError::from(anyhow::Error::from(e)))?,
-    };
+        non_elitist: args.non_elitist,
+        test: args.test.clone(),
+        modules,
+    })
+    .map_err(|e| CliError::usage(format!("--{e}")))?;
     // Validates the method, its options and the budget before anything touches the disk.
     methods::optimizer(&spec).map_err(CliError::usage)?;
     let (dir, temporary) = store_dir(&args.store, "design");
