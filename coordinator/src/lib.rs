@@ -11,6 +11,7 @@
 //! - [`engine`]: the job engine: optimizer + store + evaluator, with resumption by replay.
 //! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
 //! - [`summary`]: summary statistics of score samples.
+//! - [`service`]: the gRPC design service (`arlequin serve`): jobs, workers, dispatch.
 //! - [`cli`]: the `arlequin` command line.
 
 pub mod cli;
@@ -21,6 +22,7 @@ pub mod irace;
 pub mod methods;
 pub mod modules;
 pub mod optimizer;
+pub mod service;
 pub mod space;
 pub mod store;
 pub mod summary;

@@ -116,7 +116,9 @@ pub fn job_spec(request: &DesignRequest) -> Result<JobSpec, String> {
             modules: modules.clone(),
         }),
         (method, Some(_)) => {
-            return Err(format!("modules: only method arlequin takes modules, not {method}"));
+            return Err(format!(
+                "modules: only method arlequin takes modules, not {method}"
+            ));
         }
         ("evostick", None) => serde_json::to_value(EvoJobOptions::default()),
         (_, None) => serde_json::to_value(RacingJobOptions { racing }),

@@ -10,6 +10,7 @@ mod grammar;
 mod missions;
 mod modules;
 mod options;
+mod serve;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,6 +37,10 @@ enum Command {
     Missions(missions::MissionsArgs),
     /// Measure simulation speed (single-threaded robot-steps per second).
     Bench(bench::BenchArgs),
+    /// Run the design service: jobs over gRPC, simulations on remote workers.
+    Serve(serve::ServeArgs),
+    /// Check that a coordinator serves (exit 0) or not (exit 1), for container health checks.
+    Health(serve::HealthArgs),
 }
 
 /// A failure with its exit code: 2 for bad input, 1 for everything else.
@@ -69,7 +74,12 @@ impl From<anyhow::Error> for CliError {
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    init_tracing();
+    // The service logs its lifecycle by default; one-shot commands only warnings.
+    init_tracing(if matches!(cli.command, Command::Serve(_)) {
+        "info"
+    } else {
+        "warn"
+    });
     let result = match cli.command {
         Command::Design(a) => design::run(a),
         Command::Eval(a) => eval::run(a),
@@ -77,6 +87,8 @@ pub fn main() -> ExitCode {
         Command::Missions(a) => missions::run(a),
         Command::Modules(a) => modules::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Serve(a) => serve::run(a),
+        Command::Health(a) => serve::health(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -87,9 +99,9 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn init_tracing() {
+fn init_tracing(default: &str) {
     let filter = tracing_subscriber::EnvFilter::try_from_env("ARLEQUIN_LOG")
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)

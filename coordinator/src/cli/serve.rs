@@ -1,0 +1,182 @@
+//! `arlequin serve`: the design service on a store, until SIGTERM or Ctrl-C; and `arlequin
+//! health`, the exit-code health check of a running coordinator (for container health checks).
+
+use super::CliError;
+use crate::service::{self, ServeConfig, auth::resolve_token, spec::Limits};
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::time::Duration;
+use tokio_util::sync::CancellationToken;
+
+/// Arguments of `arlequin serve`.
+#[derive(Debug, clap::Args)]
+pub struct ServeArgs {
+    /// Address to listen on (port 0: any free port; the address is printed on stdout).
+    #[arg(long, default_value = "127.0.0.1:50051", env = "ARLEQUIN_LISTEN")]
+    listen: String,
+    /// Store directory (created if absent); unfinished jobs in it resume at start.
+    #[arg(long, env = "ARLEQUIN_STORE")]
+    store: PathBuf,
+    /// Shared token required from clients and workers (authorization: Bearer <token>).
+    #[arg(long, env = "ARLEQUIN_TOKEN", hide_env_values = true)]
+    token: Option<String>,
+    /// File holding the token (trimmed), e.g. a container secret.
+    #[arg(long, env = "ARLEQUIN_TOKEN_FILE", conflicts_with = "token")]
+    token_file: Option<PathBuf>,
+    /// TLS certificate (PEM); with --tls-key, serves TLS only.
+    #[arg(long, requires = "tls_key")]
+    tls_cert: Option<PathBuf>,
+    /// TLS private key (PEM).
+    #[arg(long, requires = "tls_cert")]
+    tls_key: Option<PathBuf>,
+    /// Largest budget of one job, in runs.
+    #[arg(long, default_value_t = Limits::default().max_budget)]
+    max_budget: u64,
+    /// Largest number of robots of one job.
+    #[arg(long, default_value_t = Limits::default().max_robots)]
+    max_robots: u32,
+    /// Longest run of one job, in seconds.
+    #[arg(long, default_value_t = Limits::default().max_duration_s)]
+    max_duration: f64,
+    /// Largest number of jobs running at once.
+    #[arg(long, default_value_t = Limits::default().max_jobs)]
+    max_jobs: usize,
+    /// Largest request message, in bytes.
+    #[arg(long, default_value_t = 4 << 20)]
+    max_message_bytes: usize,
+    /// Shortest task lease, in seconds (a lease is also at least 10 x the median run time).
+    #[arg(long, default_value_t = 10.0)]
+    min_lease: f64,
+    /// A worker silent for this many seconds is dropped and its runs re-queued.
+    #[arg(long, default_value_t = 10.0)]
+    worker_timeout: f64,
+}
+
+/// Runs `arlequin serve`.
+pub fn run(args: ServeArgs) -> Result<(), CliError> {
+    let token =
+        resolve_token(args.token.clone(), args.token_file.as_deref()).map_err(CliError::usage)?;
+    let seconds = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 && v < 1e6 {
+            Ok(Duration::from_secs_f64(v))
+        } else {
+            Err(CliError::usage(format!(
+                "--{name} {v}: must be a positive number of seconds"
+            )))
+        }
+    };
+    let mut config = ServeConfig::new(args.store.clone());
+    config.token = token;
+    config.tls = args.tls_cert.clone().zip(args.tls_key.clone());
+    config.limits = Limits {
+        max_budget: args.max_budget,
+        max_robots: args.max_robots,
+        max_duration_s: args.max_duration,
+        max_jobs: args.max_jobs,
+    };
+    config.max_message_bytes = args.max_message_bytes;
+    config.dispatch.min_lease = seconds("min-lease", args.min_lease)?;
+    config.dispatch.worker_timeout = seconds("worker-timeout", args.worker_timeout)?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| CliError {
+            code: 1,
+            message: format!("cannot start the runtime: {e}"),
+        })?;
+    runtime.block_on(async move {
+        let listener = tokio::net::TcpListener::bind(&args.listen)
+            .await
+            .map_err(|e| CliError::usage(format!("--listen {}: {e}", args.listen)))?;
+        if let Ok(addr) = listener.local_addr() {
+            println!("listening on {addr}");
+            let _ = std::io::stdout().flush();
+        }
+        let shutdown = CancellationToken::new();
+        let signals = shutdown.clone();
+        tokio::spawn(async move {
+            let mut terminate =
+                tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
+            let terminated = async {
+                match terminate.as_mut() {
+                    Some(s) => {
+                        s.recv().await;
+                    }
+                    None => std::future::pending::<()>().await,
+                }
+            };
+            tokio::select! {
+                _ = tokio::signal::ctrl_c() => {}
+                _ = terminated => {}
+            }
+            signals.cancel();
+        });
+        service::serve(config, listener, shutdown)
+            .await
+            .map_err(|e| match e {
+                service::ServeError::Store(e) => CliError::usage(e.to_string()),
+                e => CliError {
+                    code: 1,
+                    message: e.to_string(),
+                },
+            })
+    })
+}
+
+/// Arguments of `arlequin health`.
+#[derive(Debug, clap::Args)]
+pub struct HealthArgs {
+    /// Address of the coordinator (host:port or URL).
+    #[arg(long, default_value = "127.0.0.1:50051")]
+    addr: String,
+    /// Service to check ("" = the whole server).
+    #[arg(long, default_value = "")]
+    service: String,
+    /// Give up after this many milliseconds.
+    #[arg(long, default_value_t = 2000)]
+    timeout_ms: u64,
+}
+
+/// Runs `arlequin health`: exit 0 when serving, 1 otherwise.
+pub fn health(args: HealthArgs) -> Result<(), CliError> {
+    use tonic_health::pb::health_check_response::ServingStatus;
+    use tonic_health::pb::{HealthCheckRequest, health_client::HealthClient};
+    let url = if args.addr.contains("://") {
+        args.addr.clone()
+    } else {
+        format!("http://{}", args.addr)
+    };
+    let fail = |message: String| CliError { code: 1, message };
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| fail(e.to_string()))?;
+    let timeout = Duration::from_millis(args.timeout_ms);
+    runtime.block_on(async {
+        let check = async {
+            let endpoint = tonic::transport::Endpoint::from_shared(url.clone())
+                .map_err(|e| CliError::usage(format!("--addr {}: {e}", args.addr)))?
+                .connect_timeout(timeout);
+            let channel = endpoint
+                .connect()
+                .await
+                .map_err(|e| fail(format!("cannot reach {url}: {e}")))?;
+            let response = HealthClient::new(channel)
+                .check(HealthCheckRequest {
+                    service: args.service.clone(),
+                })
+                .await
+                .map_err(|e| fail(format!("health check failed: {}", e.message())))?;
+            match response.into_inner().status() {
+                ServingStatus::Serving => {
+                    println!("serving");
+                    Ok(())
+                }
+                other => Err(fail(format!("not serving: {}", other.as_str_name()))),
+            }
+        };
+        tokio::time::timeout(timeout, check)
+            .await
+            .unwrap_or_else(|_| Err(fail(format!("no answer from {url} within {timeout:?}"))))
+    })
+}

@@ -1,0 +1,551 @@
+//! The dispatcher: queues of tasks per job, connected workers with their credit, leases, fair
+//! sharing, and the remote evaluator that the job engine drives.
+//!
+//! A task is one evaluation key of one engine batch. It is queued for its job, assigned to a
+//! worker that has a free slot (jobs take turns, one task each, so concurrent jobs share the
+//! workers evenly), and done when the first valid result for it arrives. A worker never has
+//! more tasks in flight than its slots. When a worker's stream ends, when it has been silent
+//! for [`DispatchConfig::worker_timeout`] or when a task's lease expires, its tasks go back to
+//! the front of their queue. A late or duplicate result is dropped: evaluations are pure, so the
+//! first result is as good as any. Results are checked at this boundary: a result for a task
+//! the worker does not hold is ignored, and a non-finite score or a worker's error sends the task
+//! to another attempt (the job fails after [`DispatchConfig::max_attempts`]).
+
+use crate::evaluator::{Evaluator, EvaluatorError, ResultSender};
+use proto::v1;
+use sim_core::{EvalError, EvalKey};
+use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
+use std::future::Future;
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+use tokio::sync::{mpsc, oneshot};
+use tokio::time::Instant;
+use tokio_util::sync::CancellationToken;
+
+/// What the stream handler of a worker receives to send on its response stream.
+pub type WorkerSender = mpsc::UnboundedSender<Result<v1::CoordinatorMessage, tonic::Status>>;
+
+/// Dispatch settings.
+#[derive(Debug, Clone, Copy)]
+pub struct DispatchConfig {
+    /// Shortest lease of a task.
+    pub min_lease: Duration,
+    /// A lease lasts this many times the median run time, if that is longer than `min_lease`.
+    pub lease_factor: u32,
+    /// A worker that sent nothing (results or heartbeats) for this long is dropped.
+    pub worker_timeout: Duration,
+    /// Attempts of a task whose results are refused before its job fails.
+    pub max_attempts: u32,
+    /// Largest number of tasks in one message.
+    pub max_batch: usize,
+}
+
+impl Default for DispatchConfig {
+    fn default() -> Self {
+        DispatchConfig {
+            min_lease: Duration::from_secs(10),
+            lease_factor: 10,
+            worker_timeout: Duration::from_secs(10),
+            max_attempts: 3,
+            max_batch: 256,
+        }
+    }
+}
+
+/// Counters for logs and benchmarks.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DispatchStats {
+    /// Tasks sent to workers (re-sends included).
+    pub dispatched: u64,
+    /// Tasks completed (first valid result).
+    pub completed: u64,
+    /// Tasks put back in a queue (worker lost, lease expired, result refused).
+    pub requeued: u64,
+    /// Results dropped as late, duplicate or not assigned to the sender.
+    pub ignored: u64,
+    /// Workers connected now.
+    pub workers: u64,
+    /// Tasks waiting for a worker now.
+    pub queued: u64,
+}
+
+struct TaskEntry {
+    job: u64,
+    batch: u64,
+    index: usize,
+    key: v1::EvalKey,
+    attempts: u32,
+    /// The worker holding the current lease, and when it expires.
+    lease: Option<(u64, Instant, Instant)>,
+}
+
+struct Batch {
+    results: ResultSender,
+    remaining: usize,
+    done: Option<oneshot::Sender<Result<(), EvaluatorError>>>,
+    tasks: Vec<u64>,
+}
+
+struct WorkerEntry {
+    slots: usize,
+    holding: HashSet<u64>,
+    tx: WorkerSender,
+    last_seen: Instant,
+    gone: CancellationToken,
+    name: String,
+}
+
+#[derive(Default)]
+struct State {
+    next_task: u64,
+    next_batch: u64,
+    next_worker: u64,
+    tasks: HashMap<u64, TaskEntry>,
+    batches: HashMap<u64, Batch>,
+    queues: BTreeMap<u64, VecDeque<u64>>,
+    /// The job served last, for round-robin.
+    last_job: u64,
+    workers: BTreeMap<u64, WorkerEntry>,
+    durations: VecDeque<f64>,
+    stats: DispatchStats,
+    closed: bool,
+}
+
+/// Shared dispatcher of one coordinator.
+pub struct Dispatcher {
+    state: Mutex<State>,
+    config: DispatchConfig,
+}
+
+impl std::fmt::Debug for Dispatcher {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Dispatcher")
+            .field("config", &self.config)
+            .finish()
+    }
+}
+
+impl Dispatcher {
+    /// A dispatcher; call [`Dispatcher::watch_leases`] to enforce leases and timeouts.
+    pub fn new(config: DispatchConfig) -> Arc<Dispatcher> {
+        Arc::new(Dispatcher {
+            state: Mutex::new(State::default()),
+            config,
+        })
+    }
+
+    fn lock(&self) -> MutexGuard<'_, State> {
+        // A panic while holding the lock is a bug; the state is still consistent enough to
+        // keep serving (every mutation is a few statements), so recover the guard.
+        self.state.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Counters now.
+    pub fn stats(&self) -> DispatchStats {
+        let s = self.lock();
+        DispatchStats {
+            workers: s.workers.len() as u64,
+            queued: s.queues.values().map(|q| q.len() as u64).sum(),
+            ..s.stats
+        }
+    }
+
+    /// Adds a connected worker; returns its id and a token cancelled when the dispatcher
+    /// drops it (silence), so that its stream handler ends the stream.
+    pub fn add_worker(
+        &self,
+        slots: usize,
+        name: String,
+        tx: WorkerSender,
+    ) -> (u64, CancellationToken) {
+        let mut s = self.lock();
+        s.next_worker += 1;
+        let id = s.next_worker;
+        let gone = CancellationToken::new();
+        s.workers.insert(
+            id,
+            WorkerEntry {
+                slots,
+                holding: HashSet::new(),
+                tx,
+                last_seen: Instant::now(),
+                gone: gone.clone(),
+                name,
+            },
+        );
+        tracing::info!(worker = id, slots, "worker connected");
+        self.pump(&mut s);
+        (id, gone)
+    }
+
+    /// Removes a worker (its stream ended); its tasks go back to their queues.
+    pub fn remove_worker(&self, worker: u64) {
+        let mut s = self.lock();
+        self.drop_worker(&mut s, worker, "its stream ended");
+        self.pump(&mut s);
+    }
+
+    fn drop_worker(&self, s: &mut State, worker: u64, why: &str) {
+        let Some(w) = s.workers.remove(&worker) else {
+            return;
+        };
+        w.gone.cancel();
+        let mut requeued = 0;
+        for task in w.holding {
+            if let Some(t) = s.tasks.get_mut(&task)
+                && matches!(t.lease, Some((holder, ..)) if holder == worker)
+            {
+                t.lease = None;
+                let job = t.job;
+                s.queues.entry(job).or_default().push_front(task);
+                requeued += 1;
+            }
+        }
+        s.stats.requeued += requeued;
+        tracing::warn!(worker, name = %w.name, requeued, "worker dropped: {why}");
+    }
+
+    /// Notes that `worker` is alive.
+    pub fn touch(&self, worker: u64) {
+        if let Some(w) = self.lock().workers.get_mut(&worker) {
+            w.last_seen = Instant::now();
+        }
+    }
+
+    /// Records results sent by `worker`.
+    pub fn complete(&self, worker: u64, results: Vec<v1::TaskResult>) {
+        let mut s = self.lock();
+        let now = Instant::now();
+        match s.workers.get_mut(&worker) {
+            Some(w) => w.last_seen = now,
+            None => {
+                s.stats.ignored += results.len() as u64;
+                return;
+            }
+        }
+        for r in results {
+            self.complete_one(&mut s, worker, r, now);
+        }
+        self.pump(&mut s);
+    }
+
+    fn complete_one(&self, s: &mut State, worker: u64, r: v1::TaskResult, now: Instant) {
+        let held = s
+            .workers
+            .get_mut(&worker)
+            .is_some_and(|w| w.holding.remove(&r.id));
+        if !held {
+            s.stats.ignored += 1;
+            tracing::debug!(
+                worker,
+                task = r.id,
+                "result for a task this worker does not hold"
+            );
+            return;
+        }
+        let Some(task) = s.tasks.get_mut(&r.id) else {
+            s.stats.ignored += 1; // already done (a duplicate after a re-dispatch)
+            return;
+        };
+        let outcome = match r.outcome {
+            Some(v1::task_result::Outcome::Evaluation(e)) => {
+                proto::convert::evaluation_from_wire(&e)
+            }
+            Some(v1::task_result::Outcome::Error(e)) => Err(format!("the worker failed: {e}")),
+            None => Err("the result has no outcome".to_owned()),
+        };
+        let evaluation = match outcome {
+            Ok(e) => Ok(e),
+            Err(why) => {
+                task.attempts += 1;
+                tracing::warn!(
+                    worker,
+                    task = r.id,
+                    attempts = task.attempts,
+                    "result refused: {why}"
+                );
+                if task.attempts < self.config.max_attempts {
+                    if matches!(task.lease, Some((holder, ..)) if holder == worker) {
+                        task.lease = None;
+                        let job = task.job;
+                        s.queues.entry(job).or_default().push_front(r.id);
+                        s.stats.requeued += 1;
+                    }
+                    return;
+                }
+                Err(EvalError::Control(format!(
+                    "{} attempts on workers failed; last: {why}",
+                    task.attempts
+                )))
+            }
+        };
+        if let Some((_, _, since)) = task.lease {
+            let d = now.saturating_duration_since(since).as_secs_f64();
+            s.durations.push_back(d);
+            if s.durations.len() > 255 {
+                s.durations.pop_front();
+            }
+        }
+        let task = s.tasks.remove(&r.id).expect("present");
+        s.stats.completed += 1;
+        self.deliver(s, task, evaluation);
+    }
+
+    fn deliver(
+        &self,
+        s: &mut State,
+        task: TaskEntry,
+        evaluation: Result<sim_core::Evaluation, EvalError>,
+    ) {
+        let Some(batch) = s.batches.get_mut(&task.batch) else {
+            return;
+        };
+        // A send fails only when the engine stopped listening; the batch is then abandoned.
+        let _ = batch.results.send((task.index, evaluation));
+        batch.remaining -= 1;
+        if batch.remaining == 0 {
+            let mut batch = s.batches.remove(&task.batch).expect("present");
+            if let Some(done) = batch.done.take() {
+                let _ = done.send(Ok(()));
+            }
+        }
+    }
+
+    fn lease(&self, s: &State) -> Duration {
+        if s.durations.is_empty() {
+            return self.config.min_lease;
+        }
+        let mut d: Vec<f64> = s.durations.iter().copied().collect();
+        d.sort_by(f64::total_cmp);
+        let median = d[d.len() / 2];
+        self.config.min_lease.max(Duration::from_secs_f64(
+            median * f64::from(self.config.lease_factor),
+        ))
+    }
+
+    /// Sends queued tasks to workers with free slots, jobs taking turns.
+    fn pump(&self, s: &mut State) {
+        if s.closed || s.queues.values().all(VecDeque::is_empty) {
+            return;
+        }
+        let lease = self.lease(s);
+        let now = Instant::now();
+        let worker_ids: Vec<u64> = s.workers.keys().copied().collect();
+        for worker in worker_ids {
+            let free = {
+                let w = &s.workers[&worker];
+                w.slots.saturating_sub(w.holding.len())
+            };
+            let mut tasks = Vec::new();
+            while tasks.len() < free.min(self.config.max_batch) {
+                let Some(id) = next_task(s) else { break };
+                let t = s.tasks.get_mut(&id).expect("queued tasks exist");
+                t.lease = Some((worker, now + lease, now));
+                tasks.push(v1::Task {
+                    id,
+                    key: Some(t.key.clone()),
+                });
+            }
+            if tasks.is_empty() {
+                continue;
+            }
+            let w = s.workers.get_mut(&worker).expect("listed");
+            w.holding.extend(tasks.iter().map(|t| t.id));
+            s.stats.dispatched += tasks.len() as u64;
+            let message = v1::CoordinatorMessage {
+                kind: Some(v1::coordinator_message::Kind::Tasks(v1::TaskBatch {
+                    tasks,
+                })),
+            };
+            // If the stream is gone, its handler will remove the worker and requeue.
+            let _ = w.tx.send(Ok(message));
+        }
+    }
+
+    /// Re-queues the tasks of expired leases and drops silent workers; call periodically.
+    pub fn check_leases(&self) {
+        let mut s = self.lock();
+        let now = Instant::now();
+        let silent: Vec<u64> = s
+            .workers
+            .iter()
+            .filter(|(_, w)| {
+                now.saturating_duration_since(w.last_seen) > self.config.worker_timeout
+            })
+            .map(|(id, _)| *id)
+            .collect();
+        for worker in silent {
+            self.drop_worker(&mut s, worker, "silent for longer than the worker timeout");
+        }
+        let expired: Vec<u64> = s
+            .tasks
+            .iter()
+            .filter(|(_, t)| matches!(t.lease, Some((_, deadline, _)) if deadline <= now))
+            .map(|(id, _)| *id)
+            .collect();
+        for id in expired {
+            let t = s.tasks.get_mut(&id).expect("listed");
+            // The worker keeps the slot until it answers or goes: its credit stays honest.
+            t.lease = None;
+            let job = t.job;
+            s.queues.entry(job).or_default().push_front(id);
+            s.stats.requeued += 1;
+            tracing::warn!(task = id, job, "lease expired; task re-queued");
+        }
+        self.pump(&mut s);
+    }
+
+    /// Runs [`Dispatcher::check_leases`] every 250 ms until `stop` is cancelled.
+    pub async fn watch_leases(self: Arc<Self>, stop: CancellationToken) {
+        let mut tick = tokio::time::interval(Duration::from_millis(250));
+        loop {
+            tokio::select! {
+                _ = stop.cancelled() => return,
+                _ = tick.tick() => self.check_leases(),
+            }
+        }
+    }
+
+    /// Stops dispatching: every batch in progress ends with an error (the jobs stay
+    /// resumable) and no new batch is accepted.
+    pub fn close(&self) {
+        let mut s = self.lock();
+        s.closed = true;
+        let batches: Vec<u64> = s.batches.keys().copied().collect();
+        for b in batches {
+            abort(&mut s, b, "the coordinator is shutting down");
+        }
+    }
+
+    /// Ends the batches of `job` in progress with an error (the job is being cancelled).
+    pub fn abort_job(&self, job: u64) {
+        let mut s = self.lock();
+        let batches: Vec<u64> = s
+            .tasks
+            .values()
+            .filter(|t| t.job == job)
+            .map(|t| t.batch)
+            .collect::<HashSet<_>>()
+            .into_iter()
+            .collect();
+        for b in batches {
+            abort(&mut s, b, "the job was cancelled");
+        }
+    }
+
+    /// Queues a batch of job `job`; the receiver completes when every key has a result.
+    fn submit(
+        &self,
+        job: u64,
+        keys: Vec<EvalKey>,
+        results: ResultSender,
+    ) -> oneshot::Receiver<Result<(), EvaluatorError>> {
+        let (done, rx) = oneshot::channel();
+        let mut s = self.lock();
+        if s.closed {
+            let _ = done.send(Err(EvaluatorError(
+                "the coordinator is shutting down".to_owned(),
+            )));
+            return rx;
+        }
+        if keys.is_empty() {
+            let _ = done.send(Ok(()));
+            return rx;
+        }
+        s.next_batch += 1;
+        let batch = s.next_batch;
+        let mut ids = Vec::with_capacity(keys.len());
+        for (index, key) in keys.iter().enumerate() {
+            s.next_task += 1;
+            let id = s.next_task;
+            ids.push(id);
+            s.tasks.insert(
+                id,
+                TaskEntry {
+                    job,
+                    batch,
+                    index,
+                    key: proto::convert::key_to_wire(key),
+                    attempts: 0,
+                    lease: None,
+                },
+            );
+        }
+        s.queues.entry(job).or_default().extend(ids.iter().copied());
+        s.batches.insert(
+            batch,
+            Batch {
+                results,
+                remaining: keys.len(),
+                done: Some(done),
+                tasks: ids,
+            },
+        );
+        self.pump(&mut s);
+        rx
+    }
+}
+
+/// The next task in round-robin order over the jobs with queued tasks.
+fn next_task(s: &mut State) -> Option<u64> {
+    let after = s.last_job;
+    let job = s
+        .queues
+        .range(after + 1..)
+        .chain(s.queues.range(..=after))
+        .find(|(_, q)| !q.is_empty())
+        .map(|(job, _)| *job)?;
+    s.last_job = job;
+    let q = s.queues.get_mut(&job).expect("found");
+    let id = q.pop_front();
+    if q.is_empty() {
+        s.queues.remove(&job);
+    }
+    id
+}
+
+/// Ends batch `b` with an error and forgets its tasks (results still in flight are ignored).
+fn abort(s: &mut State, b: u64, why: &str) {
+    let Some(mut batch) = s.batches.remove(&b) else {
+        return;
+    };
+    for id in &batch.tasks {
+        if let Some(t) = s.tasks.remove(id)
+            && let Some(q) = s.queues.get_mut(&t.job)
+        {
+            q.retain(|x| x != id);
+        }
+    }
+    s.queues.retain(|_, q| !q.is_empty());
+    if let Some(done) = batch.done.take() {
+        let _ = done.send(Err(EvaluatorError(why.to_owned())));
+    }
+}
+
+/// The evaluator of one job of the service: its batches go to the workers.
+#[derive(Debug, Clone)]
+pub struct RemoteEvaluator {
+    dispatcher: Arc<Dispatcher>,
+    job: u64,
+}
+
+impl RemoteEvaluator {
+    /// The evaluator of job `job`.
+    pub fn new(dispatcher: Arc<Dispatcher>, job: u64) -> RemoteEvaluator {
+        RemoteEvaluator { dispatcher, job }
+    }
+}
+
+impl Evaluator for RemoteEvaluator {
+    fn evaluate(
+        &self,
+        keys: Vec<EvalKey>,
+        results: ResultSender,
+    ) -> impl Future<Output = Result<(), EvaluatorError>> + Send {
+        let done = self.dispatcher.submit(self.job, keys, results);
+        async move {
+            done.await
+                .unwrap_or_else(|_| Err(EvaluatorError("the dispatcher stopped".to_owned())))
+        }
+    }
+}

@@ -1,0 +1,211 @@
+//! Job specs on the wire: validation against the server's limits (errors name the field), and
+//! the conversions between wire messages and the engine's jobs, progress and results.
+
+use crate::engine::JobSpec;
+use crate::methods::{self, ArlequinJobOptions, DesignRequest, RacingJobOptions};
+use crate::optimizer::{DesignResult, Progress};
+use crate::store::JobStatus;
+use proto::v1;
+use sim_core::missions::{DEFAULT_ROBOTS, MissionId, MissionSpec};
+use sim_core::params::TICKS_PER_SECOND;
+use tonic::Status;
+
+use super::manager::Snapshot;
+
+/// Limits on what one job may ask for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest budget, in runs.
+    pub max_budget: u64,
+    /// Largest number of robots.
+    pub max_robots: u32,
+    /// Longest run, in seconds.
+    pub max_duration_s: f64,
+    /// Largest number of jobs running at once.
+    pub max_jobs: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_budget: 10_000_000,
+            max_robots: 1_000,
+            max_duration_s: 3_600.0,
+            max_jobs: 16,
+        }
+    }
+}
+
+/// Validates a submitted spec and builds the engine's spec (the same as `arlequin design`
+/// builds from the same options). InvalidArgument names the field; ResourceExhausted names the
+/// limit.
+pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result<JobSpec, Status> {
+    let spec = spec.ok_or_else(|| Status::invalid_argument("spec is missing"))?;
+    let bad = |field: &str, why: String| Status::invalid_argument(format!("spec.{field}: {why}"));
+    let id = MissionId::from_name(&spec.mission).map_err(|e| bad("mission", e))?;
+    let robots = if spec.robots == 0 {
+        DEFAULT_ROBOTS
+    } else {
+        spec.robots
+    };
+    if robots > limits.max_robots {
+        return Err(Status::resource_exhausted(format!(
+            "spec.robots = {robots}: this coordinator allows at most {}",
+            limits.max_robots
+        )));
+    }
+    let duration_s = if spec.duration_s == 0.0 {
+        f64::from(id.default_duration_s())
+    } else {
+        spec.duration_s
+    };
+    let ticks = duration_s * f64::from(TICKS_PER_SECOND);
+    if !ticks.is_finite() || ticks < 1.0 || (ticks - ticks.round()).abs() > 1e-6 {
+        return Err(bad(
+            "duration_s",
+            format!("{duration_s} is not a positive multiple of the 0.1 s control step"),
+        ));
+    }
+    if duration_s > limits.max_duration_s {
+        return Err(Status::resource_exhausted(format!(
+            "spec.duration_s = {duration_s}: this coordinator allows at most {} s",
+            limits.max_duration_s
+        )));
+    }
+    let mission = MissionSpec {
+        robots,
+        ticks: ticks.round() as u32,
+        ..MissionSpec::new(id)
+    };
+    mission
+        .validate()
+        .map_err(|e| bad("mission", format!("invalid options: {e}")))?;
+    if spec.budget > limits.max_budget {
+        return Err(Status::resource_exhausted(format!(
+            "spec.budget = {}: this coordinator allows at most {} runs",
+            spec.budget, limits.max_budget
+        )));
+    }
+    let modules = if spec.modules.is_empty() {
+        None
+    } else {
+        let nets =
+            proto::convert::modules_from_wire(&spec.modules).map_err(|e| bad("modules", e))?;
+        Some(nets.iter().map(|n| n.weights().to_vec()).collect())
+    };
+    let test = if spec.test.is_empty() {
+        "f-test".to_owned()
+    } else {
+        spec.test.clone()
+    };
+    let request = DesignRequest {
+        method: spec.method.clone(),
+        mission,
+        budget: spec.budget,
+        seed: spec.seed,
+        non_elitist: spec.non_elitist,
+        test,
+        modules,
+    };
+    let job =
+        methods::job_spec(&request).map_err(|e| Status::invalid_argument(format!("spec.{e}")))?;
+    // Builds the optimizer once: this checks the budget against the method's minimum.
+    methods::optimizer(&job).map_err(|e| bad("budget", e))?;
+    Ok(job)
+}
+
+/// The wire form of an engine spec (what was submitted, defaults filled in).
+pub fn job_spec_to_wire(spec: &JobSpec) -> v1::JobSpec {
+    let racing = match spec.method.as_str() {
+        "arlequin" => serde_json::from_value::<ArlequinJobOptions>(spec.options.clone())
+            .ok()
+            .map(|o| (o.racing, o.modules)),
+        "chocolate" => serde_json::from_value::<RacingJobOptions>(spec.options.clone())
+            .ok()
+            .map(|o| (o.racing, Vec::new())),
+        _ => None,
+    };
+    let (non_elitist, test, modules) = match racing {
+        Some((r, modules)) => (
+            !r.elitist,
+            methods::TESTS
+                .iter()
+                .find(|t| methods::test_kind(t).ok() == Some(r.test))
+                .map_or(String::new(), |t| (*t).to_owned()),
+            modules
+                .into_iter()
+                .map(|weights| v1::Network { weights })
+                .collect(),
+        ),
+        None => (false, String::new(), Vec::new()),
+    };
+    v1::JobSpec {
+        method: spec.method.clone(),
+        mission: spec.mission.id.name().to_owned(),
+        robots: spec.mission.robots,
+        duration_s: f64::from(spec.mission.ticks) / f64::from(TICKS_PER_SECOND),
+        budget: spec.budget,
+        seed: spec.seed,
+        non_elitist,
+        test,
+        modules,
+    }
+}
+
+/// The wire form of progress counters.
+pub fn progress_to_wire(p: &Progress) -> v1::Progress {
+    v1::Progress {
+        budget_used: p.budget_used,
+        budget: p.budget,
+        iteration: p.iteration,
+        step: p.step,
+        alive: p.alive,
+        best_mean: p.best_mean,
+    }
+}
+
+/// The wire form of a job.
+pub fn job_info(s: &Snapshot) -> v1::JobInfo {
+    let (state, message) = match &s.job.status {
+        JobStatus::Running => (v1::JobState::Running, String::new()),
+        JobStatus::Finished => (v1::JobState::Finished, String::new()),
+        JobStatus::Failed(m) => (v1::JobState::Failed, m.clone()),
+        JobStatus::Cancelled => (v1::JobState::Cancelled, String::new()),
+    };
+    let mut progress = progress_to_wire(&s.progress);
+    if let Some(r) = &s.job.result {
+        progress.budget_used = r.budget_used;
+    }
+    v1::JobInfo {
+        id: s.job.id,
+        spec: Some(job_spec_to_wire(&s.job.spec)),
+        state: state as i32,
+        message,
+        progress: Some(progress),
+        created_ms: s.job.created_ms,
+    }
+}
+
+/// The wire form of a design result.
+pub fn result_to_wire(id: u64, r: &DesignResult) -> v1::JobResult {
+    let elites = r
+        .elites
+        .iter()
+        .zip(&r.mean_scores)
+        .zip(&r.runs)
+        .map(|((c, mean), runs)| v1::Elite {
+            text: c.text.clone(),
+            mean_score: *mean,
+            runs: *runs,
+            weights: match &c.control {
+                sim_core::ControlSoftware::Network(n) => n.weights().to_vec(),
+                _ => Vec::new(),
+            },
+        })
+        .collect();
+    v1::JobResult {
+        id,
+        elites,
+        budget_used: r.budget_used,
+    }
+}
