@@ -46,6 +46,19 @@ pub struct BenchArgs {
     /// Budget of the `--optimizer` design.
     #[arg(long, default_value_t = 200_000)]
     budget: u64,
+    /// Measure the distributed service instead: the same design embedded and through local
+    /// workers, then the coordinator's capacity with instant workers.
+    #[arg(long, conflicts_with = "optimizer")]
+    service: bool,
+    /// Budget of the `--service` design (AGGREGATION-XOR, 20 robots, 180 s).
+    #[arg(long, default_value_t = 1000)]
+    service_budget: u64,
+    /// Worker processes of `--service`.
+    #[arg(long, default_value_t = 2)]
+    workers: u32,
+    /// The `arlequin-worker` binary for `--service` [default: next to this binary].
+    #[arg(long)]
+    worker_bin: Option<std::path::PathBuf>,
 }
 
 /// One measured configuration.
@@ -68,6 +81,17 @@ pub struct Row {
 pub fn run(args: BenchArgs) -> Result<(), CliError> {
     if args.optimizer {
         return super::bench_design::run(args.budget, args.json);
+    }
+    if args.service {
+        if args.workers == 0 {
+            return Err(CliError::usage("--workers must be at least 1"));
+        }
+        return super::bench_service::run(
+            args.service_budget,
+            args.workers,
+            args.worker_bin.clone(),
+            args.json,
+        );
     }
     let missions: Vec<MissionId> = match &args.mission {
         Some(m) => vec![MissionId::from_name(m).map_err(CliError::usage)?],

@@ -27,7 +27,7 @@ pub struct OptimizerBench {
     store_bytes: u64,
 }
 
-fn dir_size(path: &std::path::Path) -> u64 {
+pub(super) fn dir_size(path: &std::path::Path) -> u64 {
     std::fs::read_dir(path)
         .map(|entries| {
             entries

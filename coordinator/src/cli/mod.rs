@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_design;
+mod bench_service;
 mod design;
 mod eval;
 mod evidence;

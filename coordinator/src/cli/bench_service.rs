@@ -1,0 +1,337 @@
+//! `arlequin bench --service`: the distributed service measured against the embedded engine in
+//! one invocation. (1) Throughput: the same Chocolate design run embedded (rayon on every core)
+//! and through a coordinator with local `arlequin-worker` processes; runs per second of each and
+//! their ratio, and whether the two designs are identical. (2) Capacity: a coordinator whose
+//! workers answer at once (`arlequin-worker --trivial`) fed a synthetic job of single-run tasks
+//! through the real engine, dispatcher and store: runs dispatched and recorded per second, and
+//! store bytes per million evaluations.
+
+use super::CliError;
+use super::bench_design::dir_size;
+use crate::engine::{self, JobSpec};
+use crate::evaluator::LocalEvaluator;
+use crate::methods::{self, DesignRequest};
+use crate::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
+use crate::service::dispatch::{DispatchConfig, Dispatcher, RemoteEvaluator};
+use crate::service::{self, ServeConfig};
+use crate::store::Store;
+use proto::v1;
+use serde::Serialize;
+use sim_core::controllers::pfsm::parse_config;
+use sim_core::missions::{MissionId, MissionSpec};
+use sim_core::{ControlSoftware, ModelParams};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+use tokio_util::sync::CancellationToken;
+
+/// What `bench --service` measures.
+#[derive(Debug, Serialize)]
+pub struct ServiceBench {
+    design_budget: u64,
+    workers: u32,
+    embedded_wall_s: f64,
+    embedded_runs_per_s: f64,
+    service_wall_s: f64,
+    service_runs_per_s: f64,
+    service_over_embedded: f64,
+    identical_designs: bool,
+    capacity_runs: u64,
+    capacity_wall_s: f64,
+    capacity_runs_per_s: f64,
+    store_bytes_per_million_evaluations: f64,
+}
+
+fn fail(message: impl std::fmt::Display) -> CliError {
+    CliError {
+        code: 1,
+        message: message.to_string(),
+    }
+}
+
+/// Kills the worker processes when dropped.
+struct Workers(Vec<Child>);
+
+impl Drop for Workers {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn start_workers(bin: &Path, url: &str, n: u32, extra: &[&str]) -> Result<Workers, CliError> {
+    let mut children = Vec::new();
+    for i in 0..n {
+        let child = Command::new(bin)
+            .args(["--coordinator", url, "--name", &format!("bench-{i}")])
+            .args(extra)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .map_err(|e| fail(format!("cannot start {}: {e}", bin.display())))?;
+        children.push(child);
+    }
+    Ok(Workers(children))
+}
+
+fn worker_bin(given: Option<PathBuf>) -> Result<PathBuf, CliError> {
+    let bin = match given {
+        Some(b) => b,
+        None => std::env::current_exe()
+            .map_err(fail)?
+            .with_file_name("arlequin-worker"),
+    };
+    if !bin.exists() {
+        return Err(CliError::usage(format!(
+            "worker binary {} not found (build it with `cargo build --release`, or pass --worker-bin)",
+            bin.display()
+        )));
+    }
+    Ok(bin)
+}
+
+/// Runs both measurements.
+pub fn run(budget: u64, workers: u32, bin: Option<PathBuf>, json: bool) -> Result<(), CliError> {
+    let bin = worker_bin(bin)?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(fail)?;
+    let spec = methods::job_spec(&DesignRequest {
+        method: "chocolate".into(),
+        mission: MissionSpec::new(MissionId::AggregationXor),
+        budget,
+        seed: 1,
+        non_elitist: false,
+        test: "f-test".into(),
+        modules: None,
+    })
+    .map_err(CliError::usage)?;
+    let (embedded, embedded_wall) = runtime.block_on(embedded_design(&spec))?;
+    let (served, service_wall) = runtime.block_on(service_design(&spec, &bin, workers))?;
+    let (capacity_runs, capacity_wall, store_bytes) = runtime.block_on(capacity(&bin, workers))?;
+    let used = embedded.budget_used as f64;
+    let report = ServiceBench {
+        design_budget: budget,
+        workers,
+        embedded_wall_s: embedded_wall,
+        embedded_runs_per_s: used / embedded_wall,
+        service_wall_s: service_wall,
+        service_runs_per_s: used / service_wall,
+        service_over_embedded: embedded_wall / service_wall,
+        identical_designs: served == embedded_summary(&embedded),
+        capacity_runs,
+        capacity_wall_s: capacity_wall,
+        capacity_runs_per_s: capacity_runs as f64 / capacity_wall,
+        store_bytes_per_million_evaluations: store_bytes as f64 * 1e6 / capacity_runs as f64,
+    };
+    if json {
+        println!("{}", serde_json::to_string(&report).map_err(fail)?);
+    } else {
+        println!(
+            "design of {} runs: embedded {:.1} s ({:.1} runs/s), service with {} workers {:.1} s ({:.1} runs/s): {:.1} % of embedded; identical designs: {}",
+            report.design_budget,
+            report.embedded_wall_s,
+            report.embedded_runs_per_s,
+            report.workers,
+            report.service_wall_s,
+            report.service_runs_per_s,
+            100.0 * report.service_over_embedded,
+            report.identical_designs
+        );
+        println!(
+            "capacity with instant workers: {} runs in {:.2} s = {:.0} runs/s dispatched and recorded; store {:.0} MB per million evaluations",
+            report.capacity_runs,
+            report.capacity_wall_s,
+            report.capacity_runs_per_s,
+            report.store_bytes_per_million_evaluations / 1e6
+        );
+    }
+    Ok(())
+}
+
+fn temp_dir(what: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("arlequin-bench-{what}-{}", std::process::id()))
+}
+
+/// (best text, best mean, runs of the best, budget used): what both designs must agree on.
+type DesignSummary = (String, f64, u64, u64);
+
+fn embedded_summary(r: &DesignResult) -> DesignSummary {
+    (
+        r.elites.first().map(|c| c.text.clone()).unwrap_or_default(),
+        r.mean_scores.first().copied().unwrap_or(f64::NAN),
+        r.runs.first().copied().unwrap_or(0),
+        r.budget_used,
+    )
+}
+
+async fn embedded_design(spec: &JobSpec) -> Result<(DesignResult, f64), CliError> {
+    let dir = temp_dir("embedded");
+    let store = Store::open(&dir).map_err(fail)?;
+    let job = store.create_job(spec).map_err(fail)?;
+    let evaluator = LocalEvaluator::new(0).map_err(fail)?;
+    let optimizer = methods::optimizer(spec).map_err(CliError::usage)?;
+    let started = Instant::now();
+    let cancel = AtomicBool::new(false);
+    let outcome = engine::run(job, spec, optimizer, &store, &evaluator, &cancel, |_| {}).await;
+    let wall = started.elapsed().as_secs_f64();
+    drop(store);
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok((outcome.map_err(fail)?.result, wall))
+}
+
+async fn service_design(
+    spec: &JobSpec,
+    bin: &Path,
+    workers: u32,
+) -> Result<(DesignSummary, f64), CliError> {
+    let dir = temp_dir("service");
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+        .await
+        .map_err(fail)?;
+    let url = format!("http://{}", listener.local_addr().map_err(fail)?);
+    let shutdown = CancellationToken::new();
+    let server = tokio::spawn(service::serve(
+        ServeConfig::new(dir.clone()),
+        listener,
+        shutdown.clone(),
+    ));
+    let _workers = start_workers(bin, &url, workers, &["--slots", "1"])?;
+    // Let the workers connect before the clock starts.
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    let mut client = v1::jobs_client::JobsClient::connect(url.clone())
+        .await
+        .map_err(fail)?;
+    let started = Instant::now();
+    let wire = service::spec::job_spec_to_wire(spec);
+    let id = client
+        .submit(v1::SubmitRequest { spec: Some(wire) })
+        .await
+        .map_err(|s| fail(s.message()))?
+        .into_inner()
+        .id;
+    let mut events = client
+        .watch(v1::JobRequest { id })
+        .await
+        .map_err(|s| fail(s.message()))?
+        .into_inner();
+    while let Some(_event) = events.message().await.map_err(|s| fail(s.message()))? {}
+    let wall = started.elapsed().as_secs_f64();
+    let result = client
+        .result(v1::JobRequest { id })
+        .await
+        .map_err(|s| fail(s.message()))?
+        .into_inner();
+    shutdown.cancel();
+    let _ = server.await;
+    let _ = std::fs::remove_dir_all(&dir);
+    let best = result.elites.first().cloned().unwrap_or_default();
+    Ok((
+        (best.text, best.mean_score, best.runs, result.budget_used),
+        wall,
+    ))
+}
+
+/// A synthetic optimizer: `batches` batches of `size` runs of one PFSM on fresh seeds.
+struct SeedSweep {
+    control: ControlSoftware,
+    size: u64,
+    batches: u64,
+    asked: u64,
+}
+
+impl Optimizer for SeedSweep {
+    fn ask(&mut self) -> Ask {
+        if self.asked == self.batches {
+            return Ask::Done(DesignResult {
+                elites: Vec::new(),
+                mean_scores: Vec::new(),
+                runs: Vec::new(),
+                budget_used: self.size * self.batches,
+            });
+        }
+        let first = self.asked * self.size;
+        self.asked += 1;
+        let new_candidates = if first == 0 {
+            vec![Candidate {
+                id: 0,
+                control: self.control.clone(),
+                text: "bench".into(),
+            }]
+        } else {
+            Vec::new()
+        };
+        Ask::Evaluate {
+            new_candidates,
+            tasks: (first..first + self.size)
+                .map(|seed| Task { candidate: 0, seed })
+                .collect(),
+        }
+    }
+    fn tell(&mut self, _scores: &[f64]) {}
+    fn progress(&self) -> Progress {
+        Progress {
+            budget_used: self.asked * self.size,
+            budget: self.batches * self.size,
+            ..Progress::default()
+        }
+    }
+}
+
+async fn capacity(bin: &Path, workers: u32) -> Result<(u64, f64, u64), CliError> {
+    use proto::v1::work_server::WorkServer;
+    let dir = temp_dir("capacity");
+    let store = Store::open(&dir).map_err(fail)?;
+    let fsm = parse_config("--nstates 1 --s0 1").map_err(fail)?;
+    let spec = JobSpec {
+        method: "capacity-bench".into(),
+        mission: MissionSpec::new(MissionId::AggregationXor),
+        model: ModelParams::DESIGN,
+        budget: 200_000,
+        seed: 0,
+        options: serde_json::Value::Null,
+    };
+    let job = store.create_job(&spec).map_err(fail)?;
+    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let shutdown = CancellationToken::new();
+    let tracker = tokio_util::task::TaskTracker::new();
+    let work = service::work::WorkService::new(Arc::clone(&dispatcher), shutdown.clone(), tracker);
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+        .await
+        .map_err(fail)?;
+    let url = format!("http://{}", listener.local_addr().map_err(fail)?);
+    let server = tokio::spawn(
+        tonic::transport::Server::builder()
+            .add_service(WorkServer::new(work).max_encoding_message_size(64 << 20))
+            .serve_with_incoming_shutdown(
+                tokio_stream::wrappers::TcpListenerStream::new(listener),
+                shutdown.clone().cancelled_owned(),
+            ),
+    );
+    let _workers = start_workers(bin, &url, workers, &["--trivial", "--slots", "4096"])?;
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    let optimizer = SeedSweep {
+        control: ControlSoftware::Fsm(fsm),
+        size: 10_000,
+        batches: 20,
+        asked: 0,
+    };
+    let evaluator = RemoteEvaluator::new(Arc::clone(&dispatcher), job);
+    let cancel = AtomicBool::new(false);
+    let started = Instant::now();
+    let outcome = engine::run(job, &spec, optimizer, &store, &evaluator, &cancel, |_| {}).await;
+    let wall = started.elapsed().as_secs_f64();
+    let outcome = outcome.map_err(fail)?;
+    shutdown.cancel();
+    dispatcher.close();
+    let _ = server.await;
+    drop(store);
+    let bytes = dir_size(&dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok((outcome.evaluated, wall, bytes))
+}
