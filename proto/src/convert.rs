@@ -148,12 +148,15 @@ pub fn model_to_wire(model: &ModelParams) -> v1::Model {
 
 /// Decodes and validates a model.
 pub fn model_from_wire(model: &v1::Model) -> Result<ModelParams, String> {
-    let distortion = model.distortion.as_ref().map_or(Distortion::NONE, |d| Distortion {
-        proximity_power: d.proximity_power,
-        range_power: d.range_power,
-        wheels_power: d.wheels_power,
-        wheels_max_alpha: d.wheels_max_alpha,
-    });
+    let distortion = model
+        .distortion
+        .as_ref()
+        .map_or(Distortion::NONE, |d| Distortion {
+            proximity_power: d.proximity_power,
+            range_power: d.range_power,
+            wheels_power: d.wheels_power,
+            wheels_max_alpha: d.wheels_max_alpha,
+        });
     let params = ModelParams {
         wheel_noise_sd: model.wheel_noise_sd,
         proximity_noise: model.proximity_noise,
@@ -242,7 +245,11 @@ mod tests {
         assert!(key_from_wire(&wire).unwrap_err().contains("key.mission"));
         let mut wire = key_to_wire(&key);
         wire.mission.as_mut().unwrap().id = "dance".into();
-        assert!(key_from_wire(&wire).unwrap_err().contains("key.mission: id"));
+        assert!(
+            key_from_wire(&wire)
+                .unwrap_err()
+                .contains("key.mission: id")
+        );
         let mut wire = key_to_wire(&key);
         wire.model.as_mut().unwrap().rab_range_m = f64::NAN;
         assert!(key_from_wire(&wire).unwrap_err().contains("rab_range_m"));

@@ -2,7 +2,7 @@
 //!
 //! The tests live in `tests/e2e/`: repository-wide checks (every source file documents itself,
 //! sim-core stays pure, ARCHITECTURE.md names every crate) and runs of the real `arlequin` binary.
-//! Later, the distributed-service tests (coordinator and workers as separate processes) join them.
+//! The distributed-service tests run a coordinator and workers as separate processes.
 
 /// The workspace root (this crate's parent directory).
 pub fn workspace_root() -> std::path::PathBuf {
@@ -15,17 +15,26 @@ pub fn workspace_root() -> std::path::PathBuf {
 /// Path of the `arlequin` binary of this build, building it first if needed (the end-to-end
 /// tests run the real binary as separate processes).
 pub fn arlequin_bin() -> std::path::PathBuf {
+    binary("coordinator", "arlequin")
+}
+
+/// Path of the `arlequin-worker` binary of this build, building it first if needed.
+pub fn worker_bin() -> std::path::PathBuf {
+    binary("worker", "arlequin-worker")
+}
+
+fn binary(package: &str, name: &str) -> std::path::PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
-    // target/<profile>/deps/<test> -> target/<profile>/arlequin
+    // target/<profile>/deps/<test> -> target/<profile>/<name>
     let profile_dir = exe
         .parent()
         .and_then(|d| d.parent())
         .expect("target profile directory");
-    let bin = profile_dir.join(format!("arlequin{}", std::env::consts::EXE_SUFFIX));
+    let bin = profile_dir.join(format!("{name}{}", std::env::consts::EXE_SUFFIX));
     if !bin.exists() || older_than_sources(&bin) {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = std::process::Command::new(cargo);
-        cmd.args(["build", "-p", "coordinator", "--bin", "arlequin"]);
+        cmd.args(["build", "-p", package, "--bin", name]);
         if profile_dir.file_name().is_some_and(|n| n == "release") {
             cmd.arg("--release");
         }
@@ -33,7 +42,7 @@ pub fn arlequin_bin() -> std::path::PathBuf {
             .current_dir(workspace_root())
             .status()
             .expect("cargo build runs");
-        assert!(status.success(), "building arlequin failed");
+        assert!(status.success(), "building {name} failed");
     }
     bin
 }
@@ -59,7 +68,13 @@ fn older_than_sources(bin: &std::path::Path) -> bool {
         .and_then(|m| m.modified())
         .unwrap_or(std::time::SystemTime::UNIX_EPOCH);
     let root = workspace_root();
-    ["coordinator/src", "sim-core/src"]
-        .iter()
-        .any(|d| newest(&root.join(d)) > built)
+    [
+        "coordinator/src",
+        "sim-core/src",
+        "proto/src",
+        "proto/proto",
+        "worker/src",
+    ]
+    .iter()
+    .any(|d| newest(&root.join(d)) > built)
 }

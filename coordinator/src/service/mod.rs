@@ -93,6 +93,11 @@ pub async fn serve(
     shutdown: CancellationToken,
 ) -> Result<(), ServeError> {
     let store = Arc::new(Store::open(&config.store)?);
+    tracing::info!(
+        evaluations = store.evaluation_count(),
+        "store opened at {}",
+        config.store.display()
+    );
     let tracker = TaskTracker::new();
     let dispatcher = Dispatcher::new(config.dispatch);
     let leases = tokio::spawn(Arc::clone(&dispatcher).watch_leases(shutdown.clone()));
@@ -166,6 +171,6 @@ pub async fn serve(
     }
     let _ = leases.await;
     store.flush_async().await?;
-    tracing::info!("stopped");
+    tracing::info!(evaluations = store.evaluation_count(), "stopped");
     served.map_err(ServeError::from)
 }

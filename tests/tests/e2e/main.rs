@@ -1,4 +1,6 @@
 //! End-to-end tests: repository checks and the real binaries.
 
+mod cluster;
 mod resume;
+mod service;
 mod tidy;
