@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_design;
+mod client;
 mod design;
 mod eval;
 mod evidence;
@@ -36,6 +37,16 @@ enum Command {
     Missions(missions::MissionsArgs),
     /// Measure simulation speed (single-threaded robot-steps per second).
     Bench(bench::BenchArgs),
+    /// Submit a design job to a coordinator and print its id.
+    Submit(client::SubmitArgs),
+    /// Show a coordinator's jobs, or one job in detail.
+    Status(client::StatusArgs),
+    /// Follow a job on a coordinator until it ends (exit 0 finished, 1 failed, 3 cancelled).
+    Watch(client::WatchArgs),
+    /// Print the designs of a finished job on a coordinator.
+    Result(client::ResultArgs),
+    /// Cancel a job on a coordinator.
+    Cancel(client::CancelArgs),
 }
 
 /// A failure with its exit code: 2 for bad input, 1 for everything else.
@@ -77,6 +88,11 @@ pub fn main() -> ExitCode {
         Command::Missions(a) => missions::run(a),
         Command::Modules(a) => modules::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Submit(a) => client::submit(a),
+        Command::Status(a) => client::status(a),
+        Command::Watch(a) => client::watch(a),
+        Command::Result(a) => client::result(a),
+        Command::Cancel(a) => client::cancel(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

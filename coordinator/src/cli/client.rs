@@ -1,0 +1,309 @@
+//! The client commands of a coordinator (`submit`, `status`, `watch`, `result`, `cancel`): the
+//! connection flags they share, the connection itself (TLS, bearer token, connect timeout) and
+//! the translation of gRPC errors into messages and exit codes.
+
+mod jobs;
+mod view;
+mod watch;
+
+pub use jobs::{CancelArgs, ResultArgs, StatusArgs, SubmitArgs, cancel, result, status, submit};
+pub use watch::{WatchArgs, run as watch};
+
+use super::CliError;
+use proto::v1::jobs_client::JobsClient;
+use std::future::Future;
+use std::path::PathBuf;
+use std::time::Duration;
+use tonic::Code;
+use tonic::metadata::{AsciiMetadataValue, MetadataValue};
+use tonic::service::interceptor::InterceptedService;
+use tonic::transport::{Certificate, Channel, ClientTlsConfig, Endpoint};
+
+/// Longest wait for the TCP (and TLS) connection to the coordinator.
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(5);
+/// Longest wait for the answer to a call other than `Watch`.
+const CALL_TIMEOUT: Duration = Duration::from_secs(30);
+/// Interval of the HTTP/2 pings that detect a dead connection during a long `Watch`.
+const KEEP_ALIVE: Duration = Duration::from_secs(30);
+
+/// How to reach the coordinator, shared by every client command.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ConnectArgs {
+    /// URL of the coordinator (http://HOST:PORT, or https://HOST:PORT with --ca-cert).
+    #[arg(
+        long,
+        env = "ARLEQUIN_COORDINATOR",
+        default_value = "http://127.0.0.1:50051",
+        value_name = "URL"
+    )]
+    coordinator: String,
+    /// Access token, sent as `authorization: Bearer <token>` with every call.
+    #[arg(long, env = "ARLEQUIN_TOKEN", hide_env_values = true, value_name = "T")]
+    token: Option<String>,
+    /// File holding the access token (surrounding white space is ignored).
+    #[arg(long, env = "ARLEQUIN_TOKEN_FILE", value_name = "FILE")]
+    token_file: Option<PathBuf>,
+    /// PEM file of the certificate authority of the coordinator's TLS certificate; needed for
+    /// an https:// URL.
+    #[arg(long, value_name = "FILE")]
+    ca_cert: Option<PathBuf>,
+    /// Name the coordinator's certificate must carry, if not the URL's host.
+    #[arg(long, value_name = "NAME", requires = "ca_cert")]
+    tls_domain: Option<String>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The generated client with the token interceptor.
+pub type Client = JobsClient<InterceptedService<Channel, Auth>>;
+
+/// Adds the `authorization` metadata to every call (when there is a token).
+#[derive(Debug, Clone)]
+pub struct Auth(Option<AsciiMetadataValue>);
+
+impl tonic::service::Interceptor for Auth {
+    fn call(
+        &mut self,
+        mut request: tonic::Request<()>,
+    ) -> Result<tonic::Request<()>, tonic::Status> {
+        if let Some(value) = &self.0 {
+            request
+                .metadata_mut()
+                .insert("authorization", value.clone());
+        }
+        Ok(request)
+    }
+}
+
+/// A connected client and what the error messages need to know.
+pub struct Session {
+    /// The client.
+    pub client: Client,
+    /// The coordinator's URL, for messages.
+    pub url: String,
+}
+
+impl ConnectArgs {
+    /// The token from `--token` or `--token-file` (or their variables), if any.
+    fn token(&self) -> Result<Option<String>, CliError> {
+        let token = match (&self.token, &self.token_file) {
+            (Some(_), Some(_)) => {
+                return Err(CliError::usage(
+                    "give the token with --token (ARLEQUIN_TOKEN) or --token-file \
+                     (ARLEQUIN_TOKEN_FILE), not both",
+                ));
+            }
+            (Some(t), None) => t.trim().to_owned(),
+            (None, Some(file)) => std::fs::read_to_string(file)
+                .map_err(|e| {
+                    CliError::usage(format!("cannot read --token-file {}: {e}", file.display()))
+                })?
+                .trim()
+                .to_owned(),
+            (None, None) => return Ok(None),
+        };
+        if token.is_empty() {
+            return Err(CliError::usage(match &self.token_file {
+                Some(file) => format!("--token-file {}: the file is empty", file.display()),
+                None => "--token: the token is empty".to_owned(),
+            }));
+        }
+        Ok(Some(token))
+    }
+
+    /// The endpoint: URL checked, TLS configured, timeouts set.
+    fn endpoint(&self) -> Result<Endpoint, CliError> {
+        let url = &self.coordinator;
+        let https = if url.starts_with("https://") {
+            true
+        } else if url.starts_with("http://") {
+            false
+        } else {
+            return Err(CliError::usage(format!(
+                "--coordinator {url}: the URL must start with http:// or https://"
+            )));
+        };
+        let endpoint = Endpoint::from_shared(url.clone())
+            .map_err(|e| CliError::usage(format!("--coordinator {url}: {}", causes(&e))))?
+            .connect_timeout(CONNECT_TIMEOUT)
+            .http2_keep_alive_interval(KEEP_ALIVE)
+            .keep_alive_timeout(CONNECT_TIMEOUT * 4);
+        match (&self.ca_cert, https) {
+            (None, false) => Ok(endpoint),
+            (None, true) => Err(CliError::usage(format!(
+                "--coordinator {url}: an https:// coordinator needs --ca-cert FILE (the PEM \
+                 certificate of the authority that signed its certificate)"
+            ))),
+            (Some(_), false) => Err(CliError::usage(format!(
+                "--ca-cert is for TLS: use an https:// URL instead of --coordinator {url}"
+            ))),
+            (Some(file), true) => {
+                let pem = std::fs::read(file).map_err(|e| {
+                    CliError::usage(format!("cannot read --ca-cert {}: {e}", file.display()))
+                })?;
+                let mut tls = ClientTlsConfig::new().ca_certificate(Certificate::from_pem(pem));
+                if let Some(domain) = &self.tls_domain {
+                    tls = tls.domain_name(domain.clone());
+                }
+                endpoint.tls_config(tls).map_err(|e| {
+                    CliError::usage(format!("--ca-cert {}: {}", file.display(), causes(&e)))
+                })
+            }
+        }
+    }
+
+    /// Checks the flags, then connects (at most [`CONNECT_TIMEOUT`] per attempt).
+    pub async fn connect(&self) -> Result<Session, CliError> {
+        let auth = match self.token()? {
+            Some(t) => {
+                let value: AsciiMetadataValue = MetadataValue::try_from(format!("Bearer {t}"))
+                    .map_err(|_| {
+                        CliError::usage(
+                            "the token holds characters not allowed in a header (printable \
+                             ASCII only)",
+                        )
+                    })?;
+                Auth(Some(value))
+            }
+            None => Auth(None),
+        };
+        let endpoint = self.endpoint()?;
+        let url = self.coordinator.clone();
+        let unreachable = |cause: String| CliError {
+            code: 1,
+            message: format!("cannot reach the coordinator at {url}: {cause}"),
+        };
+        // The connect timeout bounds the TCP and TLS set-up; this one bounds the whole of it.
+        let channel = tokio::time::timeout(CONNECT_TIMEOUT * 2, endpoint.connect())
+            .await
+            .map_err(|_| unreachable(format!("no answer within {CONNECT_TIMEOUT:?}")))?
+            .map_err(|e| unreachable(causes(&e)))?;
+        Ok(Session {
+            client: JobsClient::with_interceptor(channel, auth),
+            url,
+        })
+    }
+}
+
+impl Session {
+    /// Awaits a unary call for at most [`CALL_TIMEOUT`]; errors become messages for `job`.
+    pub async fn call<T>(
+        &self,
+        job: Option<u64>,
+        call: impl Future<Output = Result<tonic::Response<T>, tonic::Status>>,
+    ) -> Result<T, CliError> {
+        self.try_call(call)
+            .await?
+            .map_err(|status| self.error(&status, job))
+    }
+
+    /// Awaits a unary call for at most [`CALL_TIMEOUT`], leaving its gRPC error to the caller.
+    pub async fn try_call<T>(
+        &self,
+        call: impl Future<Output = Result<tonic::Response<T>, tonic::Status>>,
+    ) -> Result<Result<T, tonic::Status>, CliError> {
+        match tokio::time::timeout(CALL_TIMEOUT, call).await {
+            Ok(answer) => Ok(answer.map(tonic::Response::into_inner)),
+            Err(_) => Err(CliError {
+                code: 1,
+                message: format!(
+                    "the coordinator at {} did not answer within {CALL_TIMEOUT:?}",
+                    self.url
+                ),
+            }),
+        }
+    }
+
+    /// The message and exit code of a gRPC error (about `job`, when the call names one).
+    pub fn error(&self, status: &tonic::Status, job: Option<u64>) -> CliError {
+        let message = match status.message() {
+            "" => "(no message)".to_owned(),
+            m => m.to_owned(),
+        };
+        let (code, message) = match status.code() {
+            Code::NotFound => (
+                2,
+                job.map_or(message.clone(), |id| format!("job {id} not found")),
+            ),
+            Code::InvalidArgument => (2, format!("the coordinator refused the job: {message}")),
+            Code::Unauthenticated => (
+                2,
+                format!(
+                    "the coordinator refused the token: {message} (give it with --token or \
+                     ARLEQUIN_TOKEN, or --token-file or ARLEQUIN_TOKEN_FILE)"
+                ),
+            ),
+            Code::ResourceExhausted => (1, message),
+            Code::Unavailable => (
+                1,
+                format!("cannot reach the coordinator at {}: {message}", self.url),
+            ),
+            other => (1, format!("{}: {message}", code_name(other))),
+        };
+        CliError { code, message }
+    }
+}
+
+/// A gRPC code in lowercase words ("failed precondition").
+fn code_name(code: Code) -> String {
+    let mut out = String::new();
+    for c in format!("{code:?}").chars() {
+        if c.is_uppercase() && !out.is_empty() {
+            out.push(' ');
+        }
+        out.push(c.to_ascii_lowercase());
+    }
+    out
+}
+
+/// An error and its causes, joined by ": " (tonic's own message is only "transport error").
+fn causes(e: &dyn std::error::Error) -> String {
+    let mut parts = vec![e.to_string()];
+    let mut source = e.source();
+    while let Some(s) = source {
+        let text = s.to_string();
+        if !parts.iter().any(|p| p.contains(&text)) {
+            parts.push(text);
+        }
+        source = s.source();
+    }
+    // tonic's own layer says nothing the causes do not.
+    if parts.len() > 1 && parts[0] == "transport error" {
+        parts.remove(0);
+    }
+    parts.join(": ")
+}
+
+/// Runs `f` on a fresh current-thread runtime.
+pub fn block_on<T>(f: impl Future<Output = Result<T, CliError>>) -> Result<T, CliError> {
+    tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| CliError {
+            code: 1,
+            message: format!("cannot start the runtime: {e}"),
+        })?
+        .block_on(f)
+}
+
+/// Prints `value` as one line of JSON.
+pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
+    let text = serde_json::to_string(value).map_err(|e| CliError {
+        code: 1,
+        message: format!("cannot write JSON: {e}"),
+    })?;
+    println!("{text}");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn code_names_are_words() {
+        assert_eq!(code_name(Code::FailedPrecondition), "failed precondition");
+        assert_eq!(code_name(Code::Internal), "internal");
+    }
+}
