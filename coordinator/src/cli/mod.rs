@@ -4,6 +4,7 @@
 mod bench;
 mod bench_design;
 mod bench_service;
+mod client;
 mod design;
 mod eval;
 mod evidence;
@@ -42,6 +43,16 @@ enum Command {
     Serve(serve::ServeArgs),
     /// Check that a coordinator serves (exit 0) or not (exit 1), for container health checks.
     Health(serve::HealthArgs),
+    /// Submit a design job to a coordinator and print its id.
+    Submit(client::SubmitArgs),
+    /// Show a coordinator's jobs, or one job in detail.
+    Status(client::StatusArgs),
+    /// Follow a job on a coordinator until it ends (exit 0 finished, 1 failed, 3 cancelled).
+    Watch(client::WatchArgs),
+    /// Print the designs of a finished job on a coordinator.
+    Result(client::ResultArgs),
+    /// Cancel a job on a coordinator.
+    Cancel(client::CancelArgs),
 }
 
 /// A failure with its exit code: 2 for bad input, 1 for everything else.
@@ -90,6 +101,11 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Serve(a) => serve::run(a),
         Command::Health(a) => serve::health(a),
+        Command::Submit(a) => client::submit(a),
+        Command::Status(a) => client::status(a),
+        Command::Watch(a) => client::watch(a),
+        Command::Result(a) => client::result(a),
+        Command::Cancel(a) => client::cancel(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -55,11 +55,6 @@ impl Coordinator {
         format!("http://{}", self.addr)
     }
 
-    /// Its process id.
-    pub fn pid(&self) -> u32 {
-        self.child.id()
-    }
-
     /// SIGKILL, and wait for the process to end.
     pub fn kill(mut self) {
         self.child.kill().expect("SIGKILL");
@@ -116,14 +111,14 @@ impl Worker {
         Worker { child, log }
     }
 
-    /// Its process id.
-    pub fn pid(&self) -> u32 {
-        self.child.id()
-    }
-
     /// Sends a signal (`STOP`, `CONT`, `KILL`, `TERM`).
     pub fn signal(&self, name: &str) {
         signal(self.child.id(), name);
+    }
+
+    /// Its log so far.
+    pub fn log_text(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
     }
 
     /// Waits for the worker to exit, within `within`.

@@ -3,4 +3,5 @@
 mod cluster;
 mod resume;
 mod service;
+mod service_guard;
 mod tidy;
