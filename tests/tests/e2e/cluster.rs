@@ -136,7 +136,11 @@ impl Worker {
 
 impl Drop for Worker {
     fn drop(&mut self) {
-        signal(self.child.id(), "CONT");
+        // It may have exited already: no check.
+        let _ = Command::new("kill")
+            .args(["-CONT", &self.child.id().to_string()])
+            .stderr(Stdio::null())
+            .status();
         let _ = self.child.kill();
         let _ = self.child.wait();
     }

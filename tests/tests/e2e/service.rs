@@ -120,9 +120,11 @@ fn a_killed_and_a_frozen_worker_do_not_change_the_result() {
     });
     assert_eq!(&design_of(&result), embedded());
     let log = coordinator.log_text();
+    // The killed worker and the frozen one: the job could not finish before the frozen
+    // worker's run moved on, because a race step needs every result.
     assert!(
-        log.contains("worker dropped"),
-        "the coordinator never dropped a worker:\n{log}"
+        log.matches("worker dropped").count() >= 2,
+        "the coordinator did not drop both workers:\n{log}"
     );
 }
 
