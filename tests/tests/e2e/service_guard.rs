@@ -224,3 +224,77 @@ fn sigterm_drains_a_running_job_and_a_restart_resumes_it() {
         cluster::wait_result(&mut client, id, Duration::from_secs(240)).await;
     });
 }
+
+#[test]
+fn a_tls_cluster_runs_a_job_submitted_and_collected_with_the_cli() {
+    let data = tests::workspace_root().join("worker/tests/data");
+    let pem = |name: &str| data.join(name).display().to_string();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let coordinator = Coordinator::start(
+        &dir.path().join("store"),
+        "127.0.0.1:0",
+        &[
+            "--tls-cert",
+            &pem("server.pem"),
+            "--tls-key",
+            &pem("server.key"),
+        ],
+    );
+    let url = format!("https://{}", coordinator.addr);
+    let tls = [
+        "--ca-cert",
+        &pem("ca.pem"),
+        "--tls-domain",
+        "coordinator.test",
+    ];
+    let _worker = Worker::start(dir.path(), &url, 2, &tls);
+    let cli = |args: &[&str]| {
+        let out = std::process::Command::new(tests::arlequin_bin())
+            .args(args)
+            .args(["--coordinator", &url])
+            .args(tls)
+            .output()
+            .expect("arlequin runs");
+        assert!(
+            out.status.success(),
+            "arlequin {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).expect("utf-8")
+    };
+    let id = cli(&[
+        "submit",
+        "--method",
+        "chocolate",
+        "--mission",
+        "aggregation-xor",
+        "--robots",
+        "5",
+        "--duration",
+        "5",
+        "--budget",
+        "1500",
+        "--seed",
+        "3",
+    ]);
+    let id = id.trim();
+    cli(&["watch", id, "--json"]);
+    let result: serde_json::Value =
+        serde_json::from_str(&cli(&["result", id, "--json"])).expect("JSON result");
+    assert!(
+        result["best"]
+            .as_str()
+            .is_some_and(|b| b.starts_with("--nstates")),
+        "{result}"
+    );
+    // Plain HTTP/2 is not served on a TLS port.
+    let plain = std::process::Command::new(tests::arlequin_bin())
+        .args([
+            "status",
+            "--coordinator",
+            &format!("http://{}", coordinator.addr),
+        ])
+        .output()
+        .expect("arlequin runs");
+    assert!(!plain.status.success());
+}
