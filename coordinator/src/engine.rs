@@ -169,7 +169,6 @@ pub async fn run<O: Optimizer, E: Evaluator>(
 /// A distinct missing key of a batch and the tasks waiting for it.
 struct Missing {
     stored: StoredKey,
-    key: EvalKey,
     task: Task,
     tasks: Vec<usize>,
 }
@@ -242,6 +241,8 @@ impl Engine<'_> {
     ) -> Result<Vec<f64>, EngineError> {
         let mut scores = vec![None; tasks.len()];
         let mut missing: Vec<Missing> = Vec::new();
+        // The keys to evaluate, parallel to `missing` (moved to the evaluator, not cloned).
+        let mut keys: Vec<EvalKey> = Vec::new();
         let mut index: HashMap<StoredKey, usize> = HashMap::new();
         for (i, task) in tasks.iter().enumerate() {
             let control = self
@@ -264,16 +265,15 @@ impl Engine<'_> {
                 Entry::Vacant(slot) => {
                     missing.push(Missing {
                         stored: slot.key().clone(),
-                        key,
                         task: *task,
                         tasks: vec![i],
                     });
+                    keys.push(key);
                     slot.insert(missing.len() - 1);
                 }
             }
         }
         if !missing.is_empty() {
-            let keys = missing.iter().map(|m| m.key.clone()).collect();
             let (tx, rx) = unbounded_channel();
             let recording = Recorder {
                 store: self.store,

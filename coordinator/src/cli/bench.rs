@@ -51,8 +51,14 @@ pub struct BenchArgs {
     #[arg(long, conflicts_with = "optimizer")]
     service: bool,
     /// Budget of the `--service` design (AGGREGATION-XOR, 20 robots, 180 s).
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1500)]
     service_budget: u64,
+    /// Measure only the coordinator's capacity part of `--service`.
+    #[arg(long, requires = "service")]
+    capacity_only: bool,
+    /// Repetitions of the `--service` design comparison (embedded and service alternate).
+    #[arg(long, default_value_t = 3)]
+    service_reps: u32,
     /// Worker processes of `--service`.
     #[arg(long, default_value_t = 2)]
     workers: u32,
@@ -86,12 +92,17 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
         if args.workers == 0 {
             return Err(CliError::usage("--workers must be at least 1"));
         }
-        return super::bench_service::run(
-            args.service_budget,
-            args.workers,
-            args.worker_bin.clone(),
-            args.json,
-        );
+        return super::bench_service::run(&super::bench_service::Settings {
+            budget: args.service_budget,
+            reps: if args.capacity_only {
+                0
+            } else {
+                args.service_reps
+            },
+            workers: args.workers,
+            bin: args.worker_bin.clone(),
+            json: args.json,
+        });
     }
     let missions: Vec<MissionId> = match &args.mission {
         Some(m) => vec![MissionId::from_name(m).map_err(CliError::usage)?],

@@ -27,21 +27,51 @@ use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 use tokio_util::sync::CancellationToken;
 
-/// What `bench --service` measures.
+/// What `bench --service` is asked to measure.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Budget of the compared design.
+    pub budget: u64,
+    /// Repetitions of the comparison (0: capacity only).
+    pub reps: u32,
+    /// Worker processes.
+    pub workers: u32,
+    /// The worker binary (default: next to this binary).
+    pub bin: Option<PathBuf>,
+    /// JSON output.
+    pub json: bool,
+}
+
+/// What `bench --service` measures (medians over the repetitions; the ratio is the median of
+/// the per-repetition ratios).
 #[derive(Debug, Serialize)]
 pub struct ServiceBench {
     design_budget: u64,
     workers: u32,
-    embedded_wall_s: f64,
-    embedded_runs_per_s: f64,
-    service_wall_s: f64,
-    service_runs_per_s: f64,
-    service_over_embedded: f64,
+    reps: u32,
+    embedded_wall_s: Vec<f64>,
+    service_wall_s: Vec<f64>,
+    median_embedded_runs_per_s: Option<f64>,
+    median_service_runs_per_s: Option<f64>,
+    median_service_over_embedded: Option<f64>,
     identical_designs: bool,
     capacity_runs: u64,
     capacity_wall_s: f64,
     capacity_runs_per_s: f64,
     store_bytes_per_million_evaluations: f64,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
 }
 
 fn fail(message: impl std::fmt::Display) -> CliError {
@@ -95,8 +125,8 @@ fn worker_bin(given: Option<PathBuf>) -> Result<PathBuf, CliError> {
 }
 
 /// Runs both measurements.
-pub fn run(budget: u64, workers: u32, bin: Option<PathBuf>, json: bool) -> Result<(), CliError> {
-    let bin = worker_bin(bin)?;
+pub fn run(settings: &Settings) -> Result<(), CliError> {
+    let bin = worker_bin(settings.bin.clone())?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -104,53 +134,68 @@ pub fn run(budget: u64, workers: u32, bin: Option<PathBuf>, json: bool) -> Resul
     let spec = methods::job_spec(&DesignRequest {
         method: "chocolate".into(),
         mission: MissionSpec::new(MissionId::AggregationXor),
-        budget,
+        budget: settings.budget,
         seed: 1,
         non_elitist: false,
         test: "f-test".into(),
         modules: None,
     })
     .map_err(CliError::usage)?;
-    let (embedded, embedded_wall) = runtime.block_on(embedded_design(&spec))?;
-    let (served, service_wall) = runtime.block_on(service_design(&spec, &bin, workers))?;
-    let (capacity_runs, capacity_wall, store_bytes) = runtime.block_on(capacity(&bin, workers))?;
-    let used = embedded.budget_used as f64;
+    methods::optimizer(&spec).map_err(CliError::usage)?;
+    let (mut embedded_wall, mut service_wall, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    let mut identical = true;
+    let mut used = 0.0;
+    for _ in 0..settings.reps {
+        let (embedded, e_wall) = runtime.block_on(embedded_design(&spec))?;
+        let (served, s_wall) = runtime.block_on(service_design(&spec, &bin, settings.workers))?;
+        identical &= served == embedded_summary(&embedded);
+        used = embedded.budget_used as f64;
+        ratios.push(e_wall / s_wall);
+        embedded_wall.push(e_wall);
+        service_wall.push(s_wall);
+    }
+    let (capacity_runs, capacity_wall, store_bytes) =
+        runtime.block_on(capacity(&bin, settings.workers))?;
     let report = ServiceBench {
-        design_budget: budget,
-        workers,
+        design_budget: settings.budget,
+        workers: settings.workers,
+        reps: settings.reps,
+        median_embedded_runs_per_s: median(embedded_wall.clone()).map(|w| used / w),
+        median_service_runs_per_s: median(service_wall.clone()).map(|w| used / w),
+        median_service_over_embedded: median(ratios),
         embedded_wall_s: embedded_wall,
-        embedded_runs_per_s: used / embedded_wall,
         service_wall_s: service_wall,
-        service_runs_per_s: used / service_wall,
-        service_over_embedded: embedded_wall / service_wall,
-        identical_designs: served == embedded_summary(&embedded),
+        identical_designs: identical,
         capacity_runs,
         capacity_wall_s: capacity_wall,
         capacity_runs_per_s: capacity_runs as f64 / capacity_wall,
         store_bytes_per_million_evaluations: store_bytes as f64 * 1e6 / capacity_runs as f64,
     };
-    if json {
+    if settings.json {
         println!("{}", serde_json::to_string(&report).map_err(fail)?);
-    } else {
+        return Ok(());
+    }
+    if let (Some(e), Some(s), Some(r)) = (
+        report.median_embedded_runs_per_s,
+        report.median_service_runs_per_s,
+        report.median_service_over_embedded,
+    ) {
         println!(
-            "design of {} runs: embedded {:.1} s ({:.1} runs/s), service with {} workers {:.1} s ({:.1} runs/s): {:.1} % of embedded; identical designs: {}",
+            "design of {} runs, medians of {}: embedded {e:.1} runs/s, service with {} workers {s:.1} runs/s: {:.1} % of embedded; identical designs: {}",
             report.design_budget,
-            report.embedded_wall_s,
-            report.embedded_runs_per_s,
+            report.reps,
             report.workers,
-            report.service_wall_s,
-            report.service_runs_per_s,
-            100.0 * report.service_over_embedded,
+            100.0 * r,
             report.identical_designs
         );
-        println!(
-            "capacity with instant workers: {} runs in {:.2} s = {:.0} runs/s dispatched and recorded; store {:.0} MB per million evaluations",
-            report.capacity_runs,
-            report.capacity_wall_s,
-            report.capacity_runs_per_s,
-            report.store_bytes_per_million_evaluations / 1e6
-        );
     }
+    println!(
+        "capacity with instant workers: {} runs in {:.2} s = {:.0} runs/s dispatched and recorded; store {:.0} MB per million evaluations",
+        report.capacity_runs,
+        report.capacity_wall_s,
+        report.capacity_runs_per_s,
+        report.store_bytes_per_million_evaluations / 1e6
+    );
     Ok(())
 }
 
@@ -240,6 +285,7 @@ async fn service_design(
 /// A synthetic optimizer: `batches` batches of `size` runs of one PFSM on fresh seeds.
 struct SeedSweep {
     control: ControlSoftware,
+    first_seed: u64,
     size: u64,
     batches: u64,
     asked: u64,
@@ -269,7 +315,10 @@ impl Optimizer for SeedSweep {
         Ask::Evaluate {
             new_candidates,
             tasks: (first..first + self.size)
-                .map(|seed| Task { candidate: 0, seed })
+                .map(|i| Task {
+                    candidate: 0,
+                    seed: self.first_seed + i,
+                })
                 .collect(),
         }
     }
@@ -283,20 +332,15 @@ impl Optimizer for SeedSweep {
     }
 }
 
+/// Concurrent synthetic jobs of the capacity measurement: a coordinator runs one engine task
+/// per job, so several jobs record in parallel, as in a real deployment.
+const CAPACITY_JOBS: u64 = 4;
+
 async fn capacity(bin: &Path, workers: u32) -> Result<(u64, f64, u64), CliError> {
     use proto::v1::work_server::WorkServer;
     let dir = temp_dir("capacity");
-    let store = Store::open(&dir).map_err(fail)?;
+    let store = Arc::new(Store::open(&dir).map_err(fail)?);
     let fsm = parse_config("--nstates 1 --s0 1").map_err(fail)?;
-    let spec = JobSpec {
-        method: "capacity-bench".into(),
-        mission: MissionSpec::new(MissionId::AggregationXor),
-        model: ModelParams::DESIGN,
-        budget: 200_000,
-        seed: 0,
-        options: serde_json::Value::Null,
-    };
-    let job = store.create_job(&spec).map_err(fail)?;
     let dispatcher = Dispatcher::new(DispatchConfig::default());
     let shutdown = CancellationToken::new();
     let tracker = tokio_util::task::TaskTracker::new();
@@ -315,23 +359,44 @@ async fn capacity(bin: &Path, workers: u32) -> Result<(u64, f64, u64), CliError>
     );
     let _workers = start_workers(bin, &url, workers, &["--trivial", "--slots", "4096"])?;
     tokio::time::sleep(Duration::from_millis(1500)).await;
-    let optimizer = SeedSweep {
-        control: ControlSoftware::Fsm(fsm),
-        size: 10_000,
-        batches: 20,
-        asked: 0,
-    };
-    let evaluator = RemoteEvaluator::new(Arc::clone(&dispatcher), job);
-    let cancel = AtomicBool::new(false);
     let started = Instant::now();
-    let outcome = engine::run(job, &spec, optimizer, &store, &evaluator, &cancel, |_| {}).await;
+    let mut jobs = Vec::new();
+    for j in 0..CAPACITY_JOBS {
+        let spec = JobSpec {
+            method: "capacity-bench".into(),
+            mission: MissionSpec::new(MissionId::AggregationXor),
+            model: ModelParams::DESIGN,
+            budget: 200_000 / CAPACITY_JOBS,
+            seed: j,
+            options: serde_json::Value::Null,
+        };
+        let job = store.create_job(&spec).map_err(fail)?;
+        let optimizer = SeedSweep {
+            control: ControlSoftware::Fsm(fsm.clone()),
+            first_seed: j << 32,
+            size: 10_000,
+            batches: 200_000 / CAPACITY_JOBS / 10_000,
+            asked: 0,
+        };
+        let evaluator = RemoteEvaluator::new(Arc::clone(&dispatcher), job);
+        let store = Arc::clone(&store);
+        jobs.push(tokio::spawn(async move {
+            let cancel = AtomicBool::new(false);
+            engine::run(job, &spec, optimizer, &store, &evaluator, &cancel, |_| {})
+                .await
+                .map(|o| o.evaluated)
+        }));
+    }
+    let mut evaluated = 0;
+    for j in jobs {
+        evaluated += j.await.map_err(fail)?.map_err(fail)?;
+    }
     let wall = started.elapsed().as_secs_f64();
-    let outcome = outcome.map_err(fail)?;
     shutdown.cancel();
     dispatcher.close();
     let _ = server.await;
     drop(store);
     let bytes = dir_size(&dir);
     let _ = std::fs::remove_dir_all(&dir);
-    Ok((outcome.evaluated, wall, bytes))
+    Ok((evaluated, wall, bytes))
 }

@@ -332,33 +332,36 @@ impl Dispatcher {
         let now = Instant::now();
         let worker_ids: Vec<u64> = s.workers.keys().copied().collect();
         for worker in worker_ids {
-            let free = {
-                let w = &s.workers[&worker];
-                w.slots.saturating_sub(w.holding.len())
-            };
-            let mut tasks = Vec::new();
-            while tasks.len() < free.min(self.config.max_batch) {
-                let Some(id) = next_task(s) else { break };
-                let t = s.tasks.get_mut(&id).expect("queued tasks exist");
-                t.lease = Some((worker, now + lease, now));
-                tasks.push(v1::Task {
-                    id,
-                    key: Some(t.key.clone()),
-                });
+            // Fill the worker's credit, in messages of at most `max_batch` tasks.
+            loop {
+                let free = {
+                    let w = &s.workers[&worker];
+                    w.slots.saturating_sub(w.holding.len())
+                };
+                let mut tasks = Vec::new();
+                while tasks.len() < free.min(self.config.max_batch) {
+                    let Some(id) = next_task(s) else { break };
+                    let t = s.tasks.get_mut(&id).expect("queued tasks exist");
+                    t.lease = Some((worker, now + lease, now));
+                    tasks.push(v1::Task {
+                        id,
+                        key: Some(t.key.clone()),
+                    });
+                }
+                if tasks.is_empty() {
+                    break;
+                }
+                let w = s.workers.get_mut(&worker).expect("listed");
+                w.holding.extend(tasks.iter().map(|t| t.id));
+                s.stats.dispatched += tasks.len() as u64;
+                let message = v1::CoordinatorMessage {
+                    kind: Some(v1::coordinator_message::Kind::Tasks(v1::TaskBatch {
+                        tasks,
+                    })),
+                };
+                // If the stream is gone, its handler will remove the worker and requeue.
+                let _ = w.tx.send(Ok(message));
             }
-            if tasks.is_empty() {
-                continue;
-            }
-            let w = s.workers.get_mut(&worker).expect("listed");
-            w.holding.extend(tasks.iter().map(|t| t.id));
-            s.stats.dispatched += tasks.len() as u64;
-            let message = v1::CoordinatorMessage {
-                kind: Some(v1::coordinator_message::Kind::Tasks(v1::TaskBatch {
-                    tasks,
-                })),
-            };
-            // If the stream is gone, its handler will remove the worker and requeue.
-            let _ = w.tx.send(Ok(message));
         }
     }
 
