@@ -1,0 +1,202 @@
+//! The dispatcher with fake workers (channels instead of streams): credit is never exceeded,
+//! concurrent jobs take turns, lost workers and expired leases re-queue their runs, late,
+//! duplicate and foreign results are ignored, and refused results go to another attempt.
+
+use coordinator::evaluator::{EvalResult, Evaluator};
+use coordinator::service::dispatch::{DispatchConfig, Dispatcher, RemoteEvaluator};
+use proto::v1;
+use sim_core::controllers::pfsm::parse_config;
+use sim_core::{ControlSoftware, EvalKey, MODEL_VERSION, MissionId, MissionSpec, ModelParams};
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::mpsc;
+
+type Inbox = mpsc::UnboundedReceiver<Result<v1::CoordinatorMessage, tonic::Status>>;
+
+fn keys(n: u64, first_seed: u64) -> Vec<EvalKey> {
+    let fsm = parse_config("--nstates 1 --s0 1").expect("valid");
+    (0..n)
+        .map(|i| EvalKey {
+            control: ControlSoftware::Fsm(fsm.clone()),
+            mission: MissionSpec::new(MissionId::AggregationXor),
+            model: ModelParams::DESIGN,
+            seed: first_seed + i,
+        })
+        .collect()
+}
+
+/// The tasks a fake worker has received so far.
+fn received(inbox: &mut Inbox) -> Vec<v1::Task> {
+    let mut tasks = Vec::new();
+    while let Ok(message) = inbox.try_recv() {
+        if let Ok(v1::CoordinatorMessage {
+            kind: Some(v1::coordinator_message::Kind::Tasks(batch)),
+        }) = message
+        {
+            tasks.extend(batch.tasks);
+        }
+    }
+    tasks
+}
+
+fn ok(task: &v1::Task, score: f64) -> v1::TaskResult {
+    v1::TaskResult {
+        id: task.id,
+        outcome: Some(v1::task_result::Outcome::Evaluation(v1::Evaluation {
+            score,
+            ticks: 1,
+            model_version: MODEL_VERSION,
+            non_finite_commands: 0,
+        })),
+    }
+}
+
+fn seed_of(task: &v1::Task) -> u64 {
+    task.key.as_ref().expect("key").seed
+}
+
+/// Starts a batch of job `job` on the dispatcher; returns the result stream and the batch.
+fn start(
+    dispatcher: &Arc<Dispatcher>,
+    job: u64,
+    keys: Vec<EvalKey>,
+) -> (
+    mpsc::UnboundedReceiver<EvalResult>,
+    tokio::task::JoinHandle<Result<(), coordinator::evaluator::EvaluatorError>>,
+) {
+    let (tx, rx) = mpsc::unbounded_channel();
+    let evaluator = RemoteEvaluator::new(Arc::clone(dispatcher), job);
+    let batch = tokio::spawn(async move { evaluator.evaluate(keys, tx).await });
+    (rx, batch)
+}
+
+async fn settle() {
+    tokio::time::sleep(Duration::from_millis(20)).await;
+}
+
+#[tokio::test]
+async fn credit_is_never_exceeded_and_jobs_take_turns() {
+    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let (r1, b1) = start(&dispatcher, 1, keys(10, 0));
+    let (r2, b2) = start(&dispatcher, 2, keys(10, 100));
+    settle().await;
+    let (tx, mut inbox) = mpsc::unbounded_channel();
+    let (worker, _gone) = dispatcher.add_worker(4, "w".into(), tx);
+    let mut seen = Vec::new();
+    loop {
+        let tasks = received(&mut inbox);
+        if tasks.is_empty() {
+            break;
+        }
+        assert!(
+            tasks.len() <= 4,
+            "more runs in flight than slots: {}",
+            tasks.len()
+        );
+        // Both jobs in every round of four: round-robin, one run each in turn.
+        let job2 = tasks.iter().filter(|t| seed_of(t) >= 100).count();
+        assert!(tasks.len() < 4 || job2 == 2, "unfair round: {job2} of 4");
+        seen.extend(tasks.iter().map(seed_of));
+        let results = tasks.iter().map(|t| ok(t, 0.5)).collect();
+        dispatcher.complete(worker, results);
+    }
+    assert_eq!(seen.len(), 20);
+    assert!(b1.await.expect("joined").is_ok());
+    assert!(b2.await.expect("joined").is_ok());
+    drop((r1, r2));
+}
+
+#[tokio::test]
+async fn a_lost_worker_requeues_and_late_duplicate_and_foreign_results_are_ignored() {
+    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let (mut results, batch) = start(&dispatcher, 1, keys(2, 0));
+    settle().await;
+    let (tx_a, mut inbox_a) = mpsc::unbounded_channel();
+    let (a, _) = dispatcher.add_worker(2, "a".into(), tx_a);
+    let tasks_a = received(&mut inbox_a);
+    assert_eq!(tasks_a.len(), 2);
+    let (tx_b, mut inbox_b) = mpsc::unbounded_channel();
+    let (b, _) = dispatcher.add_worker(2, "b".into(), tx_b);
+    assert!(received(&mut inbox_b).is_empty(), "nothing left to send");
+    // A result from a worker that does not hold the task is ignored.
+    dispatcher.complete(b, vec![ok(&tasks_a[0], 9.0)]);
+    dispatcher.remove_worker(a);
+    let tasks_b = received(&mut inbox_b);
+    assert_eq!(tasks_b.len(), 2, "the lost worker's runs moved on");
+    dispatcher.complete(b, tasks_b.iter().map(|t| ok(t, 0.25)).collect());
+    // A late result of the lost worker, and a duplicate: ignored.
+    dispatcher.complete(a, vec![ok(&tasks_a[1], 7.0)]);
+    dispatcher.complete(b, vec![ok(&tasks_b[0], 8.0)]);
+    assert!(batch.await.expect("joined").is_ok());
+    let mut scores = Vec::new();
+    while let Some((_, e)) = results.recv().await {
+        scores.push(e.expect("evaluation").score);
+    }
+    assert_eq!(scores, vec![0.25, 0.25]);
+    assert!(dispatcher.stats().ignored >= 3, "{:?}", dispatcher.stats());
+}
+
+#[tokio::test]
+async fn expired_leases_and_silent_workers_move_runs_on() {
+    let config = DispatchConfig {
+        min_lease: Duration::from_millis(50),
+        worker_timeout: Duration::from_millis(200),
+        ..DispatchConfig::default()
+    };
+    let dispatcher = Dispatcher::new(config);
+    let (_results, batch) = start(&dispatcher, 1, keys(1, 0));
+    settle().await;
+    let (tx_a, mut inbox_a) = mpsc::unbounded_channel();
+    let (_a, gone_a) = dispatcher.add_worker(1, "slow".into(), tx_a);
+    assert_eq!(received(&mut inbox_a).len(), 1);
+    let (tx_b, mut inbox_b) = mpsc::unbounded_channel();
+    let (b, _) = dispatcher.add_worker(1, "fast".into(), tx_b);
+    tokio::time::sleep(Duration::from_millis(80)).await;
+    dispatcher.check_leases();
+    let again = received(&mut inbox_b);
+    assert_eq!(again.len(), 1, "the expired lease was re-dispatched");
+    dispatcher.complete(b, vec![ok(&again[0], 1.0)]);
+    assert!(batch.await.expect("joined").is_ok());
+    // The slow worker said nothing since: dropped after the timeout.
+    tokio::time::sleep(Duration::from_millis(250)).await;
+    dispatcher.touch(b);
+    dispatcher.check_leases();
+    assert!(gone_a.is_cancelled(), "a silent worker is dropped");
+    assert_eq!(dispatcher.stats().workers, 1);
+}
+
+#[tokio::test]
+async fn refused_results_are_retried_then_fail_the_task() {
+    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let (mut results, batch) = start(&dispatcher, 1, keys(1, 0));
+    settle().await;
+    let (tx, mut inbox) = mpsc::unbounded_channel();
+    let (w, _) = dispatcher.add_worker(1, "bad".into(), tx);
+    for attempt in 0..3 {
+        let tasks = received(&mut inbox);
+        assert_eq!(tasks.len(), 1, "attempt {attempt}");
+        dispatcher.complete(w, vec![ok(&tasks[0], f64::NAN)]);
+    }
+    assert!(batch.await.expect("joined").is_ok());
+    let (_, outcome) = results.recv().await.expect("one result");
+    let message = outcome.expect_err("refused three times").to_string();
+    assert!(message.contains("not finite"), "{message}");
+}
+
+#[tokio::test]
+async fn closing_ends_the_batches_in_progress_with_an_error() {
+    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let (_results, batch) = start(&dispatcher, 1, keys(3, 0));
+    settle().await;
+    dispatcher.close();
+    let outcome = batch.await.expect("joined");
+    assert!(
+        outcome.is_err(),
+        "a closed dispatcher cannot finish a batch"
+    );
+    let (_results, batch) = start(&dispatcher, 2, keys(1, 0));
+    assert!(
+        batch.await.expect("joined").is_err(),
+        "nor accept a new one"
+    );
+}
