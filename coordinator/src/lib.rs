@@ -10,6 +10,7 @@
 //! - [`evo`]: EvoStick's evolutionary algorithm (ask/tell).
 //! - [`engine`]: the job engine: optimizer + store + evaluator, with resumption by replay.
 //! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
+//! - [`pipeline`]: the Arlequin module-generation pipeline (EvoStick designs, re-evaluations).
 //! - [`summary`]: summary statistics of score samples.
 //! - [`service`]: the gRPC design service (`arlequin serve`): jobs, workers, dispatch.
 //! - [`cli`]: the `arlequin` command line.
@@ -22,6 +23,7 @@ pub mod irace;
 pub mod methods;
 pub mod modules;
 pub mod optimizer;
+pub mod pipeline;
 pub mod service;
 pub mod space;
 pub mod store;

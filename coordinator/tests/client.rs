@@ -207,6 +207,7 @@ impl Jobs for Fake {
                 elite("--nstates 1 --s0 1", 0.5, 30),
             ],
             budget_used: 1000,
+            module_set_json: String::new(),
         }))
     }
 
@@ -373,6 +374,7 @@ fn submit_prints_the_id_and_sends_the_spec() {
         modules: (weights.into_iter())
             .map(|weights| v1::Network { weights })
             .collect(),
+        ..Default::default()
     };
     let defaults = v1::JobSpec {
         method: "evostick".into(),
@@ -384,6 +386,7 @@ fn submit_prints_the_id_and_sends_the_spec() {
         non_elitist: false,
         test: String::new(),
         modules: Vec::new(),
+        ..Default::default()
     };
     assert_eq!(seen.specs, vec![expected, defaults]);
     assert!(

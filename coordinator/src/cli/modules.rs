@@ -4,29 +4,17 @@
 //! one store, so an interrupted generation resumes where it stopped.
 
 use super::CliError;
-use super::options::{engine_parts, mission_spec, store_dir, thread_pool};
-use crate::engine::{self, JobSpec};
-use crate::methods::{self, EvoJobOptions};
-use crate::modules::{Module, ModuleSet, Provenance};
+use super::options::{engine_parts, mission_spec, store_dir};
+use crate::modules::ModuleSet;
+use crate::pipeline::{self, ModulePlan};
 use crate::store::Store;
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
 use sim_core::missions::{DEFAULT_ROBOTS, MissionId};
-use sim_core::rng::{derive_run_seed, mix64};
-use sim_core::{ControlSoftware, EvalKey, ModelParams, evaluate};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
-/// The training mission of each behaviour, in behaviour-id order.
-pub const TRAINING_MISSIONS: [MissionId; 6] = [
-    MissionId::Exploration,
-    MissionId::Stop,
-    MissionId::Phototaxis,
-    MissionId::AntiPhototaxis,
-    MissionId::Attraction,
-    MissionId::Repulsion,
-];
+pub use crate::pipeline::TRAINING_MISSIONS;
 
 /// Arguments of `arlequin modules`.
 #[derive(Debug, clap::Args)]
@@ -101,34 +89,31 @@ pub fn run(args: ModulesArgs) -> Result<(), CliError> {
     }
 }
 
-fn job_spec(args: &GenerateArgs, behaviour: usize, design: u32) -> Result<JobSpec, CliError> {
-    let id = TRAINING_MISSIONS[behaviour];
+fn plan(args: &GenerateArgs) -> Result<ModulePlan, CliError> {
+    // The training missions share robots and duration; exploration's checks them.
     let duration = args
         .duration
-        .unwrap_or_else(|| f64::from(id.default_duration_s()));
-    Ok(JobSpec {
-        method: "evostick".into(),
-        mission: mission_spec(id, args.robots, duration)?,
-        model: ModelParams::DESIGN,
-        budget: args.budget_per_design,
-        seed: mix64(args.seed ^ mix64(behaviour as u64 * 1000 + u64::from(design))),
-        options: serde_json::to_value(EvoJobOptions::default())
-            .map_err(|e| CliError::from(anyhow::Error::from(e)))?,
-    })
+        .unwrap_or_else(|| f64::from(MissionId::Exploration.default_duration_s()));
+    let mission = mission_spec(MissionId::Exploration, args.robots, duration)?;
+    let plan = ModulePlan {
+        budget_per_design: args.budget_per_design,
+        designs: args.designs,
+        reevaluations: args.reevaluations,
+        seed: args.seed,
+        robots: mission.robots,
+        ticks: mission.ticks,
+    };
+    plan.validate().map_err(CliError::usage)?;
+    Ok(plan)
 }
 
 fn generate(args: GenerateArgs) -> Result<(), CliError> {
     // Validate every job before touching the disk.
-    for b in 0..6 {
-        methods::optimizer(&job_spec(&args, b, 0)?).map_err(CliError::usage)?;
-    }
+    let plan = plan(&args)?;
     let (dir, temporary) = store_dir(&args.store, "modules");
     let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
     let (runtime, evaluator) = engine_parts(args.threads)?;
-    let pool = thread_pool(args.threads)?;
-    let total =
-        6 * u64::from(args.designs) * (args.budget_per_design + u64::from(args.reevaluations));
-    let bar = ProgressBar::new(total);
+    let bar = ProgressBar::new(plan.total_runs());
     bar.set_style(
         ProgressStyle::with_template(
             "{bar:30} {pos}/{len} runs [{elapsed_precise}<{eta_precise}] {msg}",
@@ -136,107 +121,38 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
         .expect("static template"),
     );
     let cancel = AtomicBool::new(false);
-    let mut modules = Vec::with_capacity(6);
-    let mut done = 0u64;
-    for b in 0..6 {
-        let mut best: Option<(f64, ControlSoftware)> = None;
-        let mut scores = Vec::new();
-        for k in 0..args.designs {
-            let spec = job_spec(&args, b, k)?;
-            let jobs = store
-                .jobs()
-                .map_err(|e| CliError::from(anyhow::Error::from(e)))?;
-            let job = match jobs.iter().find(|j| j.spec == spec) {
-                Some(j) => j.id,
-                None => store
-                    .create_job(&spec)
-                    .map_err(|e| CliError::from(anyhow::Error::from(e)))?,
-            };
-            let optimizer = methods::optimizer(&spec).map_err(CliError::usage)?;
+    let outcome = runtime.block_on(pipeline::generate(
+        &plan,
+        &store,
+        &evaluator,
+        &cancel,
+        |p| {
+            bar.set_position(p.runs);
             bar.set_message(format!(
                 "{} design {} of {}",
-                BEHAVIOUR_NAMES[b],
-                k + 1,
-                args.designs
+                BEHAVIOUR_NAMES[p.behaviour],
+                p.design + 1,
+                plan.designs
             ));
-            let outcome = runtime
-                .block_on(engine::run(
-                    job,
-                    &spec,
-                    optimizer,
-                    &store,
-                    &evaluator,
-                    &cancel,
-                    |p| {
-                        bar.set_position(done + p.budget_used);
-                    },
-                ))
-                .map_err(|e| CliError {
-                    code: 1,
-                    message: e.to_string(),
-                })?;
-            done += args.budget_per_design;
-            let control = outcome
-                .result
-                .elites
-                .first()
-                .expect("a design result")
-                .control
-                .clone();
-            // Re-evaluation on fresh seeds (a stream no design uses).
-            let keys: Vec<EvalKey> = (0..args.reevaluations)
-                .map(|i| EvalKey {
-                    control: control.clone(),
-                    mission: spec.mission,
-                    model: spec.model,
-                    seed: derive_run_seed(spec.seed ^ 0x4EE7_A100, u64::from(i)),
-                })
-                .collect();
-            let results: Result<Vec<f64>, String> = pool.install(|| {
-                keys.par_iter()
-                    .map(|k| evaluate(k).map(|e| e.score).map_err(|e| e.to_string()))
-                    .collect()
-            });
-            let results = results.map_err(|e| CliError {
-                code: 1,
-                message: e,
-            })?;
-            done += u64::from(args.reevaluations);
-            bar.set_position(done);
-            let mean = results.iter().sum::<f64>() / results.len() as f64;
-            scores.push(mean);
-            if best.as_ref().is_none_or(|(m, _)| mean > *m) {
-                best = Some((mean, control));
-            }
-        }
-        let (mean, control) = best.expect("at least one design");
-        let ControlSoftware::Network(network) = control else {
-            return Err(CliError {
-                code: 1,
-                message: "EvoStick returned a non-network design".into(),
-            });
-        };
-        let provenance = Provenance {
-            seed: args.seed,
-            budget_per_design: args.budget_per_design,
-            designs: args.designs,
-            reevaluations: args.reevaluations,
-            design_scores: scores,
-            reevaluation_mean: mean,
-            mission: TRAINING_MISSIONS[b].name().to_owned(),
-        };
-        tracing::info!(behaviour = BEHAVIOUR_NAMES[b], mean, "module chosen");
-        modules.push(Module::new(b, &network, provenance));
-    }
+        },
+    ));
     bar.finish_and_clear();
     drop(store);
     if temporary {
         let _ = std::fs::remove_dir_all(&dir);
     }
-    let set = ModuleSet::new(modules, &args.out.display().to_string()).map_err(|e| CliError {
+    let set = outcome.map_err(|e| CliError {
         code: 1,
         message: e.to_string(),
     })?;
+    for m in &set.modules {
+        tracing::info!(behaviour = %m.behaviour, mean = m.provenance.reevaluation_mean, "module chosen");
+    }
+    let set =
+        ModuleSet::new(set.modules, &args.out.display().to_string()).map_err(|e| CliError {
+            code: 1,
+            message: e.to_string(),
+        })?;
     set.write(&args.out)
         .map_err(|e| CliError::usage(e.to_string()))?;
     for m in &set.modules {

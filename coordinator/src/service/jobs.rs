@@ -103,7 +103,16 @@ impl Jobs for JobsService {
         let snapshot = self.manager.snapshot(id).map_err(internal)?;
         let job = snapshot.ok_or_else(|| not_found(id))?.job;
         match (&job.status, &job.result) {
-            (JobStatus::Finished, Some(r)) => Ok(Response::new(result_to_wire(id, r))),
+            (JobStatus::Finished, Some(r)) => {
+                let mut result = result_to_wire(id, r);
+                if job.spec.method == "modules" {
+                    let set = self.manager.module_set(&job).await.map_err(|e| {
+                        Status::internal(format!("cannot read the module set back: {e}"))
+                    })?;
+                    result.module_set_json = set.to_json();
+                }
+                Ok(Response::new(result))
+            }
             (JobStatus::Failed(m), _) => {
                 Err(Status::failed_precondition(format!("job {id} failed: {m}")))
             }

@@ -10,8 +10,12 @@
 use super::dispatch::{Dispatcher, RemoteEvaluator};
 use crate::engine::{self, EngineError, JobSpec};
 use crate::methods;
-use crate::optimizer::Progress;
+use crate::modules::ModuleSet;
+use crate::optimizer::{Candidate, DesignResult, Progress};
+use crate::pipeline::{self, ModulePlan};
 use crate::store::{Job, JobStatus, Store, StoreError};
+use sim_core::ControlSoftware;
+use sim_core::controllers::neural::print_network;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -72,8 +76,22 @@ impl JobManager {
     /// their ids.
     pub fn resume_all(self: &Arc<Self>) -> Result<Vec<u64>, StoreError> {
         let mut resumed = Vec::new();
-        for job in self.store.jobs()? {
-            if job.status == JobStatus::Running {
+        let jobs = self.store.jobs()?;
+        // The designs of a module generation are run by the generation, not on their own.
+        let mut inner = Vec::new();
+        for job in &jobs {
+            if job.spec.method == "modules"
+                && let Ok(plan) = ModulePlan::of_job(&job.spec)
+            {
+                for b in 0..6 {
+                    for k in 0..plan.designs {
+                        inner.extend(plan.design_spec(b, k).ok());
+                    }
+                }
+            }
+        }
+        for job in jobs {
+            if job.status == JobStatus::Running && !inner.contains(&job.spec) {
                 tracing::info!(job = job.id, "resuming");
                 resumed.push(job.id);
                 self.start(job);
@@ -167,7 +185,7 @@ impl JobManager {
             let cancelled = cancel.load(Ordering::SeqCst);
             let status = match &outcome {
                 Ok(()) => None,
-                Err(EngineError::Evaluator(_)) if cancelled => Some(JobStatus::Cancelled),
+                Err(_) if cancelled => Some(JobStatus::Cancelled),
                 Err(EngineError::Evaluator(e)) => {
                     tracing::warn!(job = id, "job interrupted (resumable): {e}");
                     None
@@ -202,6 +220,9 @@ impl JobManager {
         cancel: &AtomicBool,
         updates: &watch::Sender<Snapshot>,
     ) -> Result<(), EngineError> {
+        if job.spec.method == "modules" {
+            return self.generate_modules(job, cancel, updates).await;
+        }
         let optimizer = methods::optimizer(&job.spec).map_err(EngineError::InvalidSpec)?;
         let evaluator = RemoteEvaluator::new(Arc::clone(&self.dispatcher), job.id);
         engine::run(
@@ -222,5 +243,73 @@ impl JobManager {
                 "job finished"
             );
         })
+    }
+
+    /// A module generation: the pipeline on the remote evaluator (its designs are jobs of the
+    /// store, run under this job's share of the workers); the result lists the six modules.
+    async fn generate_modules(
+        &self,
+        job: &Job,
+        cancel: &AtomicBool,
+        updates: &watch::Sender<Snapshot>,
+    ) -> Result<(), EngineError> {
+        let plan = ModulePlan::of_job(&job.spec).map_err(EngineError::InvalidSpec)?;
+        let evaluator = RemoteEvaluator::new(Arc::clone(&self.dispatcher), job.id);
+        let total = plan.total_runs();
+        let set = pipeline::generate(&plan, &self.store, &evaluator, cancel, |p| {
+            updates.send_modify(|s| {
+                s.progress = Progress {
+                    budget_used: p.runs,
+                    budget: total,
+                    iteration: p.behaviour as u32 + 1,
+                    step: p.design + 1,
+                    alive: 0,
+                    best_mean: None,
+                }
+            });
+        })
+        .await?;
+        let result = module_result(&set, total);
+        self.store.finish_job(job.id, &result)?;
+        self.store.flush_async().await?;
+        tracing::info!(job = job.id, "module generation finished");
+        Ok(())
+    }
+
+    /// The module set of a finished module generation, read back from the store.
+    pub async fn module_set(&self, job: &Job) -> Result<ModuleSet, EngineError> {
+        let plan = ModulePlan::of_job(&job.spec).map_err(EngineError::InvalidSpec)?;
+        let never = AtomicBool::new(false);
+        pipeline::generate(&plan, &self.store, &pipeline::StoreOnly, &never, |_| {}).await
+    }
+}
+
+/// The design result of a module generation: its six modules, by behaviour id.
+fn module_result(set: &ModuleSet, total: u64) -> DesignResult {
+    DesignResult {
+        elites: set
+            .modules
+            .iter()
+            .enumerate()
+            .map(|(b, m)| {
+                let network = set.network(b);
+                Candidate {
+                    id: b as u64,
+                    text: format!("{}: {}", m.behaviour, print_network(&network)),
+                    control: ControlSoftware::Network(network),
+                }
+            })
+            .collect(),
+        mean_scores: set
+            .modules
+            .iter()
+            .map(|m| m.provenance.reevaluation_mean)
+            .collect(),
+        runs: set
+            .modules
+            .iter()
+            .map(|m| u64::from(m.provenance.reevaluations))
+            .collect(),
+        budget_used: total,
     }
 }

@@ -4,6 +4,7 @@
 use crate::engine::JobSpec;
 use crate::methods::{self, ArlequinJobOptions, DesignRequest, RacingJobOptions};
 use crate::optimizer::{DesignResult, Progress};
+use crate::pipeline::ModulePlan;
 use crate::store::JobStatus;
 use proto::v1;
 use sim_core::missions::{DEFAULT_ROBOTS, MissionId, MissionSpec};
@@ -42,6 +43,15 @@ impl Default for Limits {
 pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result<JobSpec, Status> {
     let spec = spec.ok_or_else(|| Status::invalid_argument("spec is missing"))?;
     let bad = |field: &str, why: String| Status::invalid_argument(format!("spec.{field}: {why}"));
+    if spec.method == "modules" {
+        return module_spec_from_wire(spec, limits);
+    }
+    if spec.designs != 0 || spec.reevaluations != 0 {
+        return Err(bad(
+            "designs",
+            "designs and reevaluations are for method modules only".into(),
+        ));
+    }
     let id = MissionId::from_name(&spec.mission).map_err(|e| bad("mission", e))?;
     let robots = if spec.robots == 0 {
         DEFAULT_ROBOTS
@@ -114,8 +124,100 @@ pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result
     Ok(job)
 }
 
+/// A module generation's spec: the training missions' robots and duration, the plan.
+fn module_spec_from_wire(spec: &v1::JobSpec, limits: &Limits) -> Result<JobSpec, Status> {
+    let bad = |field: &str, why: String| Status::invalid_argument(format!("spec.{field}: {why}"));
+    if !spec.mission.is_empty() {
+        return Err(bad(
+            "mission",
+            "method modules trains each behaviour on its own mission; leave it empty".into(),
+        ));
+    }
+    if !spec.modules.is_empty() || spec.non_elitist || !spec.test.is_empty() {
+        return Err(bad(
+            "method",
+            "modules takes no modules, non_elitist or test".into(),
+        ));
+    }
+    let robots = if spec.robots == 0 {
+        DEFAULT_ROBOTS
+    } else {
+        spec.robots
+    };
+    if robots > limits.max_robots {
+        return Err(Status::resource_exhausted(format!(
+            "spec.robots = {robots}: this coordinator allows at most {}",
+            limits.max_robots
+        )));
+    }
+    let duration_s = if spec.duration_s == 0.0 {
+        f64::from(MissionId::Exploration.default_duration_s())
+    } else {
+        spec.duration_s
+    };
+    let ticks = duration_s * f64::from(TICKS_PER_SECOND);
+    if !ticks.is_finite() || ticks < 1.0 || (ticks - ticks.round()).abs() > 1e-6 {
+        return Err(bad(
+            "duration_s",
+            format!("{duration_s} is not a positive multiple of the 0.1 s control step"),
+        ));
+    }
+    if duration_s > limits.max_duration_s {
+        return Err(Status::resource_exhausted(format!(
+            "spec.duration_s = {duration_s}: this coordinator allows at most {} s",
+            limits.max_duration_s
+        )));
+    }
+    let designs = if spec.designs == 0 { 10 } else { spec.designs };
+    if designs > 1000 {
+        return Err(bad("designs", format!("{designs}: allowed 1 to 1000")));
+    }
+    let reevaluations = if spec.reevaluations == 0 {
+        20
+    } else {
+        spec.reevaluations
+    };
+    if reevaluations > 100_000 {
+        return Err(bad(
+            "reevaluations",
+            format!("{reevaluations}: allowed 1 to 100000"),
+        ));
+    }
+    let plan = ModulePlan {
+        budget_per_design: spec.budget,
+        designs,
+        reevaluations,
+        seed: spec.seed,
+        robots,
+        ticks: ticks.round() as u32,
+    };
+    if plan.total_runs() > limits.max_budget {
+        return Err(Status::resource_exhausted(format!(
+            "spec.budget: the generation needs {} runs; this coordinator allows at most {}",
+            plan.total_runs(),
+            limits.max_budget
+        )));
+    }
+    plan.validate().map_err(|e| bad("budget", e))?;
+    plan.job_spec().map_err(|e| bad("method", e))
+}
+
 /// The wire form of an engine spec (what was submitted, defaults filled in).
 pub fn job_spec_to_wire(spec: &JobSpec) -> v1::JobSpec {
+    if let Ok(plan) = ModulePlan::of_job(spec).map_err(|_| ())
+        && spec.method == "modules"
+    {
+        return v1::JobSpec {
+            method: spec.method.clone(),
+            robots: plan.robots,
+            duration_s: plan.duration_s(),
+            budget: plan.budget_per_design,
+            seed: plan.seed,
+            designs: plan.designs,
+            reevaluations: plan.reevaluations,
+            ..v1::JobSpec::default()
+        };
+    }
     let racing = match spec.method.as_str() {
         "arlequin" => serde_json::from_value::<ArlequinJobOptions>(spec.options.clone())
             .ok()
@@ -149,6 +251,8 @@ pub fn job_spec_to_wire(spec: &JobSpec) -> v1::JobSpec {
         non_elitist,
         test,
         modules,
+        designs: 0,
+        reevaluations: 0,
     }
 }
 
@@ -207,5 +311,6 @@ pub fn result_to_wire(id: u64, r: &DesignResult) -> v1::JobResult {
         id,
         elites,
         budget_used: r.budget_used,
+        module_set_json: String::new(),
     }
 }

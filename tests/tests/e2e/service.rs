@@ -187,3 +187,70 @@ fn a_coordinator_killed_twice_resumes_to_the_same_result_without_recomputing() {
         "the last coordinator re-ran stored evaluations:\n{log}"
     );
 }
+
+#[test]
+fn a_module_generation_on_workers_equals_the_embedded_one() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let embedded_file = dir.path().join("embedded.json");
+    let out = Command::new(tests::arlequin_bin())
+        .args([
+            "modules",
+            "generate",
+            "--budget-per-design",
+            "1000",
+            "--designs",
+            "2",
+        ])
+        .args([
+            "--reevaluations",
+            "2",
+            "--seed",
+            "4",
+            "--robots",
+            "3",
+            "--duration",
+            "3",
+        ])
+        .arg("--out")
+        .arg(&embedded_file)
+        .output()
+        .expect("arlequin runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let embedded: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&embedded_file).expect("module set"))
+            .expect("JSON");
+
+    let coordinator = Coordinator::start(&dir.path().join("store"), "127.0.0.1:0", &[]);
+    let _workers: Vec<Worker> = (0..2)
+        .map(|_| Worker::start(dir.path(), &coordinator.url(), 1, &[]))
+        .collect();
+    let rt = cluster::runtime();
+    let result = rt.block_on(async {
+        let mut client = cluster::client(&coordinator.url()).await;
+        let spec = v1::JobSpec {
+            method: "modules".into(),
+            robots: 3,
+            duration_s: 3.0,
+            budget: 1000,
+            seed: 4,
+            designs: 2,
+            reevaluations: 2,
+            ..Default::default()
+        };
+        let id = client
+            .submit(v1::SubmitRequest { spec: Some(spec) })
+            .await
+            .expect("submit")
+            .into_inner()
+            .id;
+        cluster::wait_result(&mut client, id, JOB_TIMEOUT).await
+    });
+    assert_eq!(result.elites.len(), 6);
+    let served: serde_json::Value =
+        serde_json::from_str(&result.module_set_json).expect("module set JSON");
+    assert_eq!(served["modules"], embedded["modules"]);
+}

@@ -4,7 +4,6 @@
 use super::view::{self, JobJson, ResultJson};
 use super::{ConnectArgs, block_on, print_json};
 use crate::cli::CliError;
-use crate::cli::options::MissionArgs;
 use proto::v1;
 use std::path::PathBuf;
 use tonic::Code;
@@ -12,14 +11,29 @@ use tonic::Code;
 /// Arguments of `arlequin submit`.
 #[derive(Debug, clap::Args)]
 pub struct SubmitArgs {
-    /// Design method: chocolate, evostick or arlequin (which needs --modules).
+    /// Design method: chocolate, evostick or arlequin (which needs --modules); or modules, the
+    /// generation of Arlequin's six neural modules (--budget is then per EvoStick design).
     #[arg(long)]
     method: String,
-    #[command(flatten)]
-    mission: MissionArgs,
-    /// Simulation budget (runs).
+    /// Mission name (see `arlequin missions`); not for --method modules.
+    #[arg(long, required_unless_present_any = ["method"], default_value = "")]
+    mission: String,
+    /// Number of robots.
+    #[arg(long, default_value_t = sim_core::missions::DEFAULT_ROBOTS)]
+    robots: u32,
+    /// Run length in seconds, a multiple of the 0.1-s control step [default: the mission's: 180
+    /// for aggregation-xor and foraging, 120 for the module-training missions].
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Simulation budget (runs); for --method modules, the budget of each EvoStick design.
     #[arg(long)]
     budget: u64,
+    /// --method modules: EvoStick designs per behaviour [default: 10].
+    #[arg(long)]
+    designs: Option<u32>,
+    /// --method modules: fresh seeds of each re-evaluation [default: 20].
+    #[arg(long)]
+    reevaluations: Option<u32>,
     /// Seed of the design.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -54,6 +68,9 @@ pub struct StatusArgs {
 pub struct ResultArgs {
     /// The finished job.
     job: u64,
+    /// A module generation: write its module set (the file `arlequin modules generate` writes).
+    #[arg(long, value_name = "FILE")]
+    modules_out: Option<PathBuf>,
     #[command(flatten)]
     connect: ConnectArgs,
 }
@@ -86,16 +103,31 @@ impl SubmitArgs {
             }
             None => Vec::new(),
         };
+        let generation = self.method == "modules";
+        if generation != self.mission.is_empty() {
+            return Err(CliError::usage(if generation {
+                "--method modules trains each behaviour on its own mission: no --mission"
+            } else {
+                "--mission is required (see `arlequin missions`)"
+            }));
+        }
+        if !generation && (self.designs.is_some() || self.reevaluations.is_some()) {
+            return Err(CliError::usage(
+                "--designs and --reevaluations are for --method modules only",
+            ));
+        }
         Ok(v1::JobSpec {
             method: self.method.clone(),
-            mission: self.mission.mission.clone(),
-            robots: self.mission.robots,
-            duration_s: self.mission.duration.unwrap_or(0.0),
+            mission: self.mission.clone(),
+            robots: self.robots,
+            duration_s: self.duration.unwrap_or(0.0),
             budget: self.budget,
             seed: self.seed,
             non_elitist: self.non_elitist,
             test: self.test.clone().unwrap_or_default(),
             modules,
+            designs: self.designs.unwrap_or(0),
+            reevaluations: self.reevaluations.unwrap_or(0),
         })
     }
 }
@@ -181,6 +213,17 @@ pub fn result(args: ResultArgs) -> Result<(), CliError> {
         let job = session
             .call(Some(id), client.get(v1::JobRequest { id }))
             .await?;
+        if let Some(path) = &args.modules_out {
+            if result.module_set_json.is_empty() {
+                return Err(CliError::usage(format!(
+                    "--modules-out: job {id} is not a module generation"
+                )));
+            }
+            let set = crate::modules::ModuleSet::from_json(&result.module_set_json)
+                .map_err(|e| CliError::from(anyhow::anyhow!("job {id}: {e}")))?;
+            set.write(path)
+                .map_err(|e| CliError::usage(e.to_string()))?;
+        }
         let report = ResultJson::of(&job, &result);
         if args.connect.json {
             print_json(&report)

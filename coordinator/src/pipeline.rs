@@ -1,0 +1,297 @@
+//! The Arlequin module-generation pipeline on the job engine, shared by `arlequin modules
+//! generate` (local evaluator) and the service (remote evaluator): for each behaviour, K
+//! independent EvoStick designs on its training mission (each a job of the store), each result
+//! re-evaluated on R fresh seeds (the evaluations recorded in the store), the best kept.
+//!
+//! Everything is keyed: a design found finished in the store is not run again, a
+//! re-evaluation found in the store is not simulated again. So the pipeline resumes after any
+//! interruption, and assembling the module set of a finished pipeline only reads the store.
+
+use crate::engine::{self, EngineError, JobSpec};
+use crate::evaluator::{Evaluator, EvaluatorError};
+use crate::methods::{self, EvoJobOptions};
+use crate::modules::{Module, ModuleSet, Provenance};
+use crate::store::{JobStatus, Store, StoredKey};
+use serde::{Deserialize, Serialize};
+use sim_core::missions::{MissionId, MissionSpec};
+use sim_core::params::TICKS_PER_SECOND;
+use sim_core::rng::{derive_run_seed, mix64};
+use sim_core::{ControlSoftware, EvalKey, ModelParams};
+use std::sync::atomic::AtomicBool;
+
+/// The training mission of each behaviour, in behaviour-id order.
+pub const TRAINING_MISSIONS: [MissionId; 6] = [
+    MissionId::Exploration,
+    MissionId::Stop,
+    MissionId::Phototaxis,
+    MissionId::AntiPhototaxis,
+    MissionId::Attraction,
+    MissionId::Repulsion,
+];
+
+/// What a module generation is asked to do (stored as the options of a `modules` job).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ModulePlan {
+    /// Runs per EvoStick design.
+    pub budget_per_design: u64,
+    /// Independent designs per behaviour.
+    pub designs: u32,
+    /// Fresh seeds on which each design's result is re-evaluated.
+    pub reevaluations: u32,
+    /// Master seed.
+    pub seed: u64,
+    /// Robots of the training missions.
+    pub robots: u32,
+    /// Run length of the training missions in control steps.
+    pub ticks: u32,
+}
+
+impl ModulePlan {
+    /// Every run of the pipeline: the designs and the re-evaluations.
+    pub fn total_runs(&self) -> u64 {
+        6 * u64::from(self.designs) * (self.budget_per_design + u64::from(self.reevaluations))
+    }
+
+    /// The job spec of design `design` of behaviour `behaviour`.
+    pub fn design_spec(&self, behaviour: usize, design: u32) -> Result<JobSpec, String> {
+        let mission = MissionSpec {
+            robots: self.robots,
+            ticks: self.ticks,
+            ..MissionSpec::new(TRAINING_MISSIONS[behaviour])
+        };
+        mission.validate()?;
+        Ok(JobSpec {
+            method: "evostick".into(),
+            mission,
+            model: ModelParams::DESIGN,
+            budget: self.budget_per_design,
+            seed: mix64(self.seed ^ mix64(behaviour as u64 * 1000 + u64::from(design))),
+            options: serde_json::to_value(EvoJobOptions::default()).map_err(|e| e.to_string())?,
+        })
+    }
+
+    /// Checks every design spec (budget, mission options) before anything runs.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.designs == 0 || self.reevaluations == 0 {
+            return Err("designs and reevaluations must be at least 1".to_owned());
+        }
+        for b in 0..6 {
+            methods::optimizer(&self.design_spec(b, 0)?)?;
+        }
+        Ok(())
+    }
+
+    /// The job spec of the whole pipeline, as the service stores it.
+    pub fn job_spec(&self) -> Result<JobSpec, String> {
+        Ok(JobSpec {
+            method: "modules".into(),
+            mission: MissionSpec {
+                robots: self.robots,
+                ticks: self.ticks,
+                ..MissionSpec::new(MissionId::Exploration)
+            },
+            model: ModelParams::DESIGN,
+            budget: self.total_runs(),
+            seed: self.seed,
+            options: serde_json::to_value(self).map_err(|e| e.to_string())?,
+        })
+    }
+
+    /// The plan of a `modules` job spec.
+    pub fn of_job(spec: &JobSpec) -> Result<ModulePlan, String> {
+        serde_json::from_value(spec.options.clone())
+            .map_err(|e| format!("invalid options for a module generation: {e}"))
+    }
+
+    /// Run length in seconds.
+    pub fn duration_s(&self) -> f64 {
+        f64::from(self.ticks) / f64::from(TICKS_PER_SECOND)
+    }
+}
+
+/// An evaluator that has nothing to evaluate: reading back a finished pipeline, every answer
+/// must come from the store.
+#[derive(Debug, Clone, Copy)]
+pub struct StoreOnly;
+
+impl Evaluator for StoreOnly {
+    async fn evaluate(
+        &self,
+        keys: Vec<EvalKey>,
+        _results: crate::evaluator::ResultSender,
+    ) -> Result<(), EvaluatorError> {
+        Err(EvaluatorError(format!(
+            "{} evaluations of a finished module generation are missing from the store",
+            keys.len()
+        )))
+    }
+}
+
+/// Where the pipeline stands, for progress bars: runs done (or answered) of the total, and
+/// which design runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PipelineProgress {
+    /// Runs done so far.
+    pub runs: u64,
+    /// Behaviour being designed (0..6).
+    pub behaviour: usize,
+    /// Design of that behaviour (0..designs).
+    pub design: u32,
+}
+
+/// Runs (or resumes, or only reads back) the pipeline of `plan` on `store`.
+pub async fn generate<E: Evaluator>(
+    plan: &ModulePlan,
+    store: &Store,
+    evaluator: &E,
+    cancel: &AtomicBool,
+    mut on_progress: impl FnMut(PipelineProgress),
+) -> Result<ModuleSet, EngineError> {
+    plan.validate().map_err(EngineError::InvalidSpec)?;
+    let mut modules = Vec::with_capacity(6);
+    let mut done = 0u64;
+    for (b, training) in TRAINING_MISSIONS.iter().enumerate() {
+        let mut best: Option<(f64, ControlSoftware)> = None;
+        let mut scores = Vec::new();
+        for k in 0..plan.designs {
+            let spec = plan.design_spec(b, k).map_err(EngineError::InvalidSpec)?;
+            let found = store.jobs()?.into_iter().find(|j| j.spec == spec);
+            let result = match found {
+                Some(job) if job.status == JobStatus::Finished && job.result.is_some() => {
+                    job.result.expect("checked")
+                }
+                found => {
+                    let id = match found {
+                        Some(job) => job.id,
+                        None => store.create_job(&spec)?,
+                    };
+                    let optimizer = methods::optimizer(&spec).map_err(EngineError::InvalidSpec)?;
+                    let base = done;
+                    let progress = |p: &crate::optimizer::Progress| {
+                        on_progress(PipelineProgress {
+                            runs: base + p.budget_used,
+                            behaviour: b,
+                            design: k,
+                        });
+                    };
+                    engine::run(id, &spec, optimizer, store, evaluator, cancel, progress)
+                        .await?
+                        .result
+                }
+            };
+            done += plan.budget_per_design;
+            let control = result
+                .elites
+                .first()
+                .ok_or_else(|| EngineError::InvalidSpec("a design without a result".into()))?
+                .control
+                .clone();
+            let mean = reevaluate(plan, &spec, &control, store, evaluator).await?;
+            done += u64::from(plan.reevaluations);
+            on_progress(PipelineProgress {
+                runs: done,
+                behaviour: b,
+                design: k,
+            });
+            scores.push(mean);
+            if best.as_ref().is_none_or(|(m, _)| mean > *m) {
+                best = Some((mean, control));
+            }
+        }
+        let (mean, control) = best.expect("at least one design");
+        let ControlSoftware::Network(network) = control else {
+            return Err(EngineError::InvalidSpec(
+                "EvoStick returned a non-network design".into(),
+            ));
+        };
+        let provenance = Provenance {
+            seed: plan.seed,
+            budget_per_design: plan.budget_per_design,
+            designs: plan.designs,
+            reevaluations: plan.reevaluations,
+            design_scores: scores,
+            reevaluation_mean: mean,
+            mission: training.name().to_owned(),
+        };
+        modules.push(Module::new(b, &network, provenance));
+    }
+    ModuleSet::new(modules, "<generated>").map_err(|e| EngineError::InvalidSpec(e.to_string()))
+}
+
+/// The mean score of `control` over the plan's fresh seeds (a stream no design uses), from the
+/// store where possible; new evaluations are recorded and flushed.
+async fn reevaluate<E: Evaluator>(
+    plan: &ModulePlan,
+    spec: &JobSpec,
+    control: &ControlSoftware,
+    store: &Store,
+    evaluator: &E,
+) -> Result<f64, EngineError> {
+    let keys: Vec<EvalKey> = (0..plan.reevaluations)
+        .map(|i| EvalKey {
+            control: control.clone(),
+            mission: spec.mission,
+            model: spec.model,
+            seed: derive_run_seed(spec.seed ^ 0x4EE7_A100, u64::from(i)),
+        })
+        .collect();
+    let mut scores = vec![None; keys.len()];
+    let mut missing = Vec::new();
+    let mut stored_keys = Vec::new();
+    for (i, key) in keys.iter().enumerate() {
+        let stored = StoredKey::new(key).map_err(EngineError::InvalidSpec)?;
+        match store.evaluation(&stored)? {
+            Some(e) => scores[i] = Some(e.score),
+            None => {
+                missing.push(i);
+                stored_keys.push(stored);
+            }
+        }
+    }
+    if !missing.is_empty() {
+        let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel();
+        let batch: Vec<EvalKey> = missing.iter().map(|&i| keys[i].clone()).collect();
+        let evaluating = evaluator.evaluate(batch, tx);
+        let collecting = async {
+            let mut got = Vec::new();
+            while let Some((j, result)) = rx.recv().await {
+                got.push((j, result));
+            }
+            got
+        };
+        let (outcome, got) = tokio::join!(evaluating, collecting);
+        outcome?;
+        let mut records = Vec::new();
+        for (j, result) in got {
+            let e = result.map_err(|e| EngineError::InvalidTask {
+                candidate: 0,
+                seed: keys[missing[j]].seed,
+                message: format!("re-evaluation failed: {e}"),
+            })?;
+            if !e.score.is_finite() || e.model_version != sim_core::MODEL_VERSION {
+                return Err(EngineError::InvalidTask {
+                    candidate: 0,
+                    seed: keys[missing[j]].seed,
+                    message: format!(
+                        "re-evaluation gave score {} of model version {}",
+                        e.score, e.model_version
+                    ),
+                });
+            }
+            if scores[missing[j]].replace(e.score).is_none() {
+                records.push((stored_keys[j].clone(), e));
+            }
+        }
+        // Job 0: re-evaluations belong to no design job.
+        store.put_evaluations(0, &records)?;
+        store.flush_async().await?;
+    }
+    let scores: Vec<f64> = scores.into_iter().flatten().collect();
+    if scores.len() != keys.len() {
+        return Err(EvaluatorError(
+            "the evaluator returned no result for some re-evaluations".into(),
+        )
+        .into());
+    }
+    Ok(scores.iter().sum::<f64>() / scores.len() as f64)
+}
