@@ -411,3 +411,51 @@ fn eval_and_assessment_take_the_pseudo_reality_model() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["assessment"]["model"], "pseudo-reality");
 }
+
+#[test]
+fn modules_round_trip_through_neat_genome_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/modules-reduced.json");
+    let genomes = dir.path().join("genomes");
+    let o = arlequin()
+        .args(["modules", "export-neat", "--modules"])
+        .arg(&set)
+        .arg("--dir")
+        .arg(&genomes)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let back = dir.path().join("back.json");
+    let o = arlequin()
+        .args(["modules", "import-neat", "--dir"])
+        .arg(&genomes)
+        .arg("--out")
+        .arg(&back)
+        .args(["--reevaluations", "2", "--robots", "3", "--duration", "3"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |p: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (original, imported) = (read(&set), read(&back));
+    for k in 0..6 {
+        assert_eq!(
+            original["modules"][k]["weights"], imported["modules"][k]["weights"],
+            "module {k}"
+        );
+        let p = &imported["modules"][k]["provenance"];
+        assert_eq!(p["reevaluations"], 2);
+        assert!(p["reevaluation_mean"].as_f64().unwrap().is_finite());
+    }
+    // A directory without the genome files: a clear error naming the file.
+    let o = arlequin()
+        .args(["modules", "import-neat", "--dir"])
+        .arg(dir.path())
+        .arg("--out")
+        .arg(&back)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("exploration"));
+}

@@ -4,13 +4,18 @@
 //! one store, so an interrupted generation resumes where it stopped.
 
 use super::CliError;
-use super::options::{engine_parts, mission_spec, store_dir};
-use crate::modules::ModuleSet;
+use super::options::{engine_parts, mission_spec, store_dir, thread_pool};
+use crate::modules::{ModuleSet, Provenance};
 use crate::pipeline::{self, ModulePlan};
 use crate::store::Store;
 use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
+use sim_core::missions::MissionSpec;
 use sim_core::missions::{DEFAULT_ROBOTS, MissionId};
+use sim_core::rng::derive_run_seed;
+use sim_core::{ControlSoftware, EvalKey, ModelParams, evaluate};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
@@ -29,6 +34,9 @@ enum ModulesCommand {
     Generate(GenerateArgs),
     /// Each module's training objective vs Chocolate's behaviour vs random networks.
     Evidence(super::evidence::EvidenceArgs),
+    /// Read six NEAT 1.2 genome files (e.g. modules evolved with the reference stack) into a
+    /// module set, each evaluated on its training mission for the provenance.
+    ImportNeat(ImportArgs),
     /// Write each module of a set as a NEAT 1.2 genome file (exploration, stop, ...).
     ExportNeat {
         /// The module-set file.
@@ -38,6 +46,33 @@ enum ModulesCommand {
         #[arg(long)]
         dir: PathBuf,
     },
+}
+
+#[derive(Debug, clap::Args)]
+struct ImportArgs {
+    /// Directory holding the six genome files (exploration, stop, phototaxis, antiphototaxis,
+    /// attraction, repulsion), NEAT 1.2 perceptrons with 25 inputs and 2 outputs.
+    #[arg(long)]
+    dir: PathBuf,
+    /// The module-set file to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Fresh seeds on which each module is evaluated on its training mission, for the
+    /// provenance's re-evaluation mean.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    reevaluations: u32,
+    /// Seed of those evaluations.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Robots of the training missions.
+    #[arg(long, default_value_t = DEFAULT_ROBOTS)]
+    robots: u32,
+    /// Run length of the training missions, s [default: 120].
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
 }
 
 #[derive(Debug, clap::Args)]
@@ -75,6 +110,7 @@ struct GenerateArgs {
 pub fn run(args: ModulesArgs) -> Result<(), CliError> {
     match args.command {
         ModulesCommand::Generate(g) => generate(g),
+        ModulesCommand::ImportNeat(i) => import(i),
         ModulesCommand::Evidence(e) => super::evidence::run(e),
         ModulesCommand::ExportNeat { modules, dir } => {
             let set = ModuleSet::read(&modules).map_err(|e| CliError::usage(e.to_string()))?;
@@ -166,6 +202,69 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
                 .map(|s| format!("{s:.2}"))
                 .collect::<Vec<_>>()
                 .join(" ")
+        );
+    }
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+fn import(args: ImportArgs) -> Result<(), CliError> {
+    let duration = args
+        .duration
+        .unwrap_or_else(|| f64::from(MissionId::Exploration.default_duration_s()));
+    // Checks robots and duration once (every training mission takes the same options).
+    let template = mission_spec(MissionId::Exploration, args.robots, duration)?;
+    let placeholder = |b: usize| Provenance {
+        seed: args.seed,
+        budget_per_design: 0,
+        designs: 0,
+        reevaluations: args.reevaluations,
+        design_scores: Vec::new(),
+        reevaluation_mean: 0.0,
+        mission: TRAINING_MISSIONS[b].name().to_owned(),
+    };
+    let mut set = ModuleSet::import_neat(&args.dir, std::array::from_fn(placeholder))
+        .map_err(|e| CliError::usage(e.to_string()))?;
+    let pool = thread_pool(args.threads)?;
+    for (b, module) in set.modules.iter_mut().enumerate() {
+        let mission = MissionSpec {
+            robots: template.robots,
+            ticks: template.ticks,
+            ..MissionSpec::new(TRAINING_MISSIONS[b])
+        };
+        let network =
+            Network::from_slice(&module.weights).map_err(|e| CliError::usage(e.to_string()))?;
+        let scores: Result<Vec<f64>, String> = pool.install(|| {
+            (0..args.reevaluations)
+                .into_par_iter()
+                .map(|i| {
+                    let key = EvalKey {
+                        control: ControlSoftware::Network(network.clone()),
+                        mission,
+                        model: ModelParams::DESIGN,
+                        seed: derive_run_seed(args.seed ^ 0x1A90_87ED, u64::from(i)),
+                    };
+                    evaluate(&key).map(|e| e.score).map_err(|e| e.to_string())
+                })
+                .collect()
+        });
+        let scores = scores.map_err(|e| CliError {
+            code: 1,
+            message: e,
+        })?;
+        module.provenance.reevaluation_mean = scores.iter().sum::<f64>() / scores.len() as f64;
+    }
+    let set = ModuleSet::new(set.modules, &args.out.display().to_string())
+        .map_err(|e| CliError::usage(e.to_string()))?;
+    set.write(&args.out)
+        .map_err(|e| CliError::usage(e.to_string()))?;
+    for m in &set.modules {
+        println!(
+            "{:<16} mean over {} runs on {}: {:.4}",
+            m.behaviour,
+            m.provenance.reevaluations,
+            m.provenance.mission,
+            m.provenance.reevaluation_mean
         );
     }
     println!("wrote {}", args.out.display());
