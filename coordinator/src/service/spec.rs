@@ -53,38 +53,10 @@ pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result
         ));
     }
     let id = MissionId::from_name(&spec.mission).map_err(|e| bad("mission", e))?;
-    let robots = if spec.robots == 0 {
-        DEFAULT_ROBOTS
-    } else {
-        spec.robots
-    };
-    if robots > limits.max_robots {
-        return Err(Status::resource_exhausted(format!(
-            "spec.robots = {robots}: this coordinator allows at most {}",
-            limits.max_robots
-        )));
-    }
-    let duration_s = if spec.duration_s == 0.0 {
-        f64::from(id.default_duration_s())
-    } else {
-        spec.duration_s
-    };
-    let ticks = duration_s * f64::from(TICKS_PER_SECOND);
-    if !ticks.is_finite() || ticks < 1.0 || (ticks - ticks.round()).abs() > 1e-6 {
-        return Err(bad(
-            "duration_s",
-            format!("{duration_s} is not a positive multiple of the 0.1 s control step"),
-        ));
-    }
-    if duration_s > limits.max_duration_s {
-        return Err(Status::resource_exhausted(format!(
-            "spec.duration_s = {duration_s}: this coordinator allows at most {} s",
-            limits.max_duration_s
-        )));
-    }
+    let (robots, ticks) = robots_and_ticks(spec, id, limits)?;
     let mission = MissionSpec {
         robots,
-        ticks: ticks.round() as u32,
+        ticks,
         ..MissionSpec::new(id)
     };
     mission
@@ -124,6 +96,44 @@ pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result
     Ok(job)
 }
 
+/// The robots and run length in ticks of a spec (0 means the default: 20 robots, the mission's
+/// duration), checked against the limits.
+fn robots_and_ticks(
+    spec: &v1::JobSpec,
+    mission: MissionId,
+    limits: &Limits,
+) -> Result<(u32, u32), Status> {
+    let robots = if spec.robots == 0 {
+        DEFAULT_ROBOTS
+    } else {
+        spec.robots
+    };
+    if robots > limits.max_robots {
+        return Err(Status::resource_exhausted(format!(
+            "spec.robots = {robots}: this coordinator allows at most {}",
+            limits.max_robots
+        )));
+    }
+    let duration_s = if spec.duration_s == 0.0 {
+        f64::from(mission.default_duration_s())
+    } else {
+        spec.duration_s
+    };
+    let ticks = duration_s * f64::from(TICKS_PER_SECOND);
+    if !ticks.is_finite() || ticks < 1.0 || (ticks - ticks.round()).abs() > 1e-6 {
+        return Err(Status::invalid_argument(format!(
+            "spec.duration_s: {duration_s} is not a positive multiple of the 0.1 s control step"
+        )));
+    }
+    if duration_s > limits.max_duration_s {
+        return Err(Status::resource_exhausted(format!(
+            "spec.duration_s = {duration_s}: this coordinator allows at most {} s",
+            limits.max_duration_s
+        )));
+    }
+    Ok((robots, ticks.round() as u32))
+}
+
 /// A module generation's spec: the training missions' robots and duration, the plan.
 fn module_spec_from_wire(spec: &v1::JobSpec, limits: &Limits) -> Result<JobSpec, Status> {
     let bad = |field: &str, why: String| Status::invalid_argument(format!("spec.{field}: {why}"));
@@ -139,35 +149,7 @@ fn module_spec_from_wire(spec: &v1::JobSpec, limits: &Limits) -> Result<JobSpec,
             "modules takes no modules, non_elitist or test".into(),
         ));
     }
-    let robots = if spec.robots == 0 {
-        DEFAULT_ROBOTS
-    } else {
-        spec.robots
-    };
-    if robots > limits.max_robots {
-        return Err(Status::resource_exhausted(format!(
-            "spec.robots = {robots}: this coordinator allows at most {}",
-            limits.max_robots
-        )));
-    }
-    let duration_s = if spec.duration_s == 0.0 {
-        f64::from(MissionId::Exploration.default_duration_s())
-    } else {
-        spec.duration_s
-    };
-    let ticks = duration_s * f64::from(TICKS_PER_SECOND);
-    if !ticks.is_finite() || ticks < 1.0 || (ticks - ticks.round()).abs() > 1e-6 {
-        return Err(bad(
-            "duration_s",
-            format!("{duration_s} is not a positive multiple of the 0.1 s control step"),
-        ));
-    }
-    if duration_s > limits.max_duration_s {
-        return Err(Status::resource_exhausted(format!(
-            "spec.duration_s = {duration_s}: this coordinator allows at most {} s",
-            limits.max_duration_s
-        )));
-    }
+    let (robots, ticks) = robots_and_ticks(spec, MissionId::Exploration, limits)?;
     let designs = if spec.designs == 0 { 10 } else { spec.designs };
     if designs > 1000 {
         return Err(bad("designs", format!("{designs}: allowed 1 to 1000")));
@@ -189,7 +171,7 @@ fn module_spec_from_wire(spec: &v1::JobSpec, limits: &Limits) -> Result<JobSpec,
         reevaluations,
         seed: spec.seed,
         robots,
-        ticks: ticks.round() as u32,
+        ticks,
     };
     if plan.total_runs() > limits.max_budget {
         return Err(Status::resource_exhausted(format!(
