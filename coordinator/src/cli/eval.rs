@@ -7,10 +7,8 @@ use crate::summary::Summary;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
-use sim_core::controllers::neural::{Network, parse_network, print_network};
-use sim_core::controllers::pfsm::{
-    FsmSpec, parse_arlequin_config, parse_config, print_arlequin_config,
-};
+use sim_core::controllers::neural::print_network;
+use sim_core::controllers::pfsm::print_arlequin_config;
 use sim_core::rng::derive_run_seed;
 use sim_core::{ControlSoftware, EvalKey, MODEL_VERSION, evaluate};
 
@@ -80,26 +78,11 @@ struct Report {
 /// Runs the command.
 pub fn run(args: EvalArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
-    let control = match (&args.fsm, &args.network) {
-        (Some(text), _) if args.modules.is_some() => {
-            let path = args.modules.as_ref().expect("checked");
-            let set = crate::modules::ModuleSet::read(path)
-                .map_err(|e| CliError::usage(e.to_string()))?;
-            let fsm =
-                parse_arlequin_config(text).map_err(|e| CliError::usage(format!("--fsm: {e}")))?;
-            ControlSoftware::Arlequin {
-                fsm,
-                modules: Box::new(std::array::from_fn(|k| set.network(k))),
-            }
-        }
-        (Some(text), _) => {
-            let fsm: FsmSpec =
-                parse_config(text).map_err(|e| CliError::usage(format!("--fsm: {e}")))?;
-            ControlSoftware::Fsm(fsm)
-        }
-        (None, Some(path)) => ControlSoftware::Network(read_network(path)?),
-        (None, None) => return Err(CliError::usage("give --fsm or --network")),
-    };
+    let control = super::options::control_software(
+        args.fsm.as_deref(),
+        args.network.as_deref(),
+        args.modules.as_deref(),
+    )?;
     let model = super::options::model(&args.model)?;
     let keys: Vec<EvalKey> = (0..args.runs)
         .map(|i| EvalKey {
@@ -199,23 +182,4 @@ fn print_text(r: &Report) {
         "mean {:.4}  sd {:.4}  median {:.4}  q1 {:.4}  q3 {:.4}  min {:.4}  max {:.4}",
         s.mean, s.sd, s.median, s.q1, s.q3, s.min, s.max
     );
-}
-
-/// Reads a network file: JSON with a `weights` array (or `best_weights`), or 50 numbers as text.
-fn read_network(path: &std::path::Path) -> Result<Network, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::usage(format!("--network {}: {e}", path.display())))?;
-    let bad = |e: String| CliError::usage(format!("--network {}: {e}", path.display()));
-    if text.trim_start().starts_with('{') {
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
-        let weights = v
-            .get("weights")
-            .or_else(|| v.get("best_weights"))
-            .ok_or_else(|| bad("no `weights` array".into()))?;
-        let weights: Vec<f64> =
-            serde_json::from_value(weights.clone()).map_err(|e| bad(e.to_string()))?;
-        Network::from_slice(&weights).map_err(|e| bad(e.to_string()))
-    } else {
-        parse_network(&text).map_err(bad)
-    }
 }

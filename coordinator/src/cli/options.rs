@@ -110,3 +110,55 @@ pub fn model(name: &str) -> Result<sim_core::ModelParams, CliError> {
         ))),
     }
 }
+
+/// The control software of `--fsm TEXT [--modules FILE]` (a Chocolate PFSM, or an Arlequin PFSM
+/// over a module set) or `--network FILE`, validated; shared by `eval` and `render`.
+pub fn control_software(
+    fsm: Option<&str>,
+    network: Option<&std::path::Path>,
+    modules: Option<&std::path::Path>,
+) -> Result<sim_core::ControlSoftware, CliError> {
+    use sim_core::ControlSoftware;
+    use sim_core::controllers::pfsm::{parse_arlequin_config, parse_config};
+    let fsm_error =
+        |e: sim_core::controllers::pfsm::ConfigError| CliError::usage(format!("--fsm: {e}"));
+    let control = match (fsm, network, modules) {
+        (Some(text), _, Some(path)) => {
+            let set = crate::modules::ModuleSet::read(path)
+                .map_err(|e| CliError::usage(e.to_string()))?;
+            ControlSoftware::Arlequin {
+                fsm: parse_arlequin_config(text).map_err(fsm_error)?,
+                modules: Box::new(std::array::from_fn(|k| set.network(k))),
+            }
+        }
+        (Some(text), _, None) => ControlSoftware::Fsm(parse_config(text).map_err(fsm_error)?),
+        (None, Some(path), _) => ControlSoftware::Network(read_network(path)?),
+        (None, None, _) => return Err(CliError::usage("give --fsm or --network")),
+    };
+    if let ControlSoftware::Fsm(fsm) | ControlSoftware::Arlequin { fsm, .. } = &control {
+        sim_core::controllers::pfsm::config::validate(fsm)
+            .map_err(|e| CliError::usage(format!("--fsm: {e}")))?;
+    }
+    Ok(control)
+}
+
+/// Reads a network file: JSON with a `weights` array (or `best_weights`), or 50 numbers as text.
+pub fn read_network(
+    path: &std::path::Path,
+) -> Result<sim_core::controllers::neural::Network, CliError> {
+    use sim_core::controllers::neural::{Network, parse_network};
+    let bad = |e: String| CliError::usage(format!("--network {}: {e}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    if text.trim_start().starts_with('{') {
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let weights = v
+            .get("weights")
+            .or_else(|| v.get("best_weights"))
+            .ok_or_else(|| bad("no `weights` array".into()))?;
+        let weights: Vec<f64> =
+            serde_json::from_value(weights.clone()).map_err(|e| bad(e.to_string()))?;
+        Network::from_slice(&weights).map_err(|e| bad(e.to_string()))
+    } else {
+        parse_network(&text).map_err(bad)
+    }
+}
