@@ -8,10 +8,12 @@ mod client;
 mod design;
 mod eval;
 mod evidence;
+mod experiment;
 mod grammar;
 mod missions;
 mod modules;
 mod options;
+mod render;
 mod serve;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +31,11 @@ pub struct Cli {
 enum Command {
     /// Design control software automatically (embedded engine, resumable store).
     Design(design::DesignArgs),
+    /// Run a study: designs of several methods on several missions, each assessed in the design
+    /// model and in pseudo-reality (resumable, from a TOML configuration).
+    Experiment(experiment::ExperimentArgs),
+    /// Write the report of a study: statistics, paired tests and notched boxplots.
+    Report(experiment::ReportArgs),
     /// Evaluate one control software on a mission over several seeded runs.
     Eval(eval::EvalArgs),
     /// Print a built-in grammar (chocolate, arlequin) as an irace parameter file, or as JSON.
@@ -37,6 +44,8 @@ enum Command {
     Modules(modules::ModulesArgs),
     /// List the missions.
     Missions(missions::MissionsArgs),
+    /// Run one simulation and draw it: an SVG picture, and optionally an HTML replay.
+    Render(render::RenderArgs),
     /// Measure simulation speed (single-threaded robot-steps per second).
     Bench(bench::BenchArgs),
     /// Run the design service: jobs over gRPC, simulations on remote workers.
@@ -94,10 +103,13 @@ pub fn main() -> ExitCode {
     });
     let result = match cli.command {
         Command::Design(a) => design::run(a),
+        Command::Experiment(a) => experiment::run_experiment(a),
+        Command::Report(a) => experiment::run_report(a),
         Command::Eval(a) => eval::run(a),
         Command::Grammar(a) => grammar::run(a),
         Command::Missions(a) => missions::run(a),
         Command::Modules(a) => modules::run(a),
+        Command::Render(a) => render::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Serve(a) => serve::run(a),
         Command::Health(a) => serve::health(a),

@@ -1,0 +1,315 @@
+//! The experiment configuration file (TOML): its strict parsing, its validation (every error
+//! names the key and what is allowed) and the comparison with the copy kept in the output
+//! directory.
+//!
+//! ```toml
+//! missions = ["aggregation-xor", "foraging"]
+//! methods = ["chocolate", "evostick", "arlequin"]
+//! designs = 10            # designs per method and mission
+//! budget = 200000         # simulation runs per design
+//! assessment_seeds = 20   # fresh seeds per best design, in each model
+//! seed = 1
+//! robots = 20             # optional (default: 20)
+//! duration = 180          # optional, seconds (default: the mission's)
+//! modules = "docs/modules-reduced.json"  # optional; used by method arlequin
+//! ```
+
+use crate::cli::CliError;
+use crate::cli::options::mission_spec;
+use crate::methods;
+use serde::{Deserialize, Serialize};
+use sim_core::missions::DEFAULT_ROBOTS;
+use sim_core::{MISSIONS, MissionId, MissionSpec};
+use std::path::{Path, PathBuf};
+
+/// The module set Arlequin uses when the configuration names none (relative to the current
+/// directory).
+pub const DEFAULT_MODULES: &str = "docs/modules-reduced.json";
+
+/// The configuration as written in the file (unknown keys are refused).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Mission names (see `arlequin missions`).
+    pub missions: Vec<String>,
+    /// Method names: chocolate, evostick, arlequin.
+    pub methods: Vec<String>,
+    /// Independent designs per method and mission.
+    pub designs: u32,
+    /// Simulation budget of each design, in runs.
+    pub budget: u64,
+    /// Fresh seeds on which each best design is assessed, in each model.
+    pub assessment_seeds: u32,
+    /// Master seed of the experiment.
+    pub seed: u64,
+    /// Robots per run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robots: Option<u32>,
+    /// Run length in seconds (default: the mission's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// Arlequin's module-set file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modules: Option<PathBuf>,
+}
+
+/// One validated mission of the experiment.
+#[derive(Debug, Clone, Copy)]
+pub struct Mission {
+    /// Its name.
+    pub name: &'static str,
+    /// Its index in the mission registry ([`MISSIONS`]), used to derive the design seeds.
+    pub index: usize,
+    /// The mission options of every run.
+    pub spec: MissionSpec,
+}
+
+/// One validated method of the experiment.
+#[derive(Debug, Clone, Copy)]
+pub struct Method {
+    /// Its name.
+    pub name: &'static str,
+    /// Its index in [`methods::METHODS`], used to derive the design seeds.
+    pub index: usize,
+}
+
+/// A validated configuration.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The configuration as read.
+    pub config: Config,
+    /// The missions, in configuration order.
+    pub missions: Vec<Mission>,
+    /// The methods, in configuration order.
+    pub methods: Vec<Method>,
+    /// The modules' weights, when a method needs them.
+    pub modules: Option<Vec<Vec<f64>>>,
+}
+
+/// Parses the text of a configuration file; unknown keys and wrong types are errors (exit 2).
+/// The message names the key (from the line of the error) when there is one.
+pub fn parse(text: &str, origin: &str) -> Result<Config, CliError> {
+    toml::from_str(text).map_err(|e| {
+        let message = e.message().trim_end().replace('\n', " ");
+        let place = e.span().map(|span| {
+            let start = span.start.min(text.len());
+            let line_no = text[..start].matches('\n').count() + 1;
+            let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+            let line = text[line_start..].lines().next().unwrap_or("");
+            (
+                line_no,
+                line.split_once('=').map(|(k, _)| k.trim().to_owned()),
+            )
+        });
+        CliError::usage(match place {
+            Some((line, Some(key))) if !key.is_empty() && !message.contains(&key) => {
+                format!("{origin} line {line}: {key}: {message}")
+            }
+            Some((line, _)) => format!("{origin} line {line}: {message}"),
+            None => format!("{origin}: {message}"),
+        })
+    })
+}
+
+/// Reads and validates the configuration file `path`.
+pub fn load(path: &Path) -> Result<(Plan, String), CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::usage(format!("--config {}: {e}", path.display())))?;
+    let config = parse(&text, &path.display().to_string())?;
+    Ok((validate(config)?, text))
+}
+
+fn key_error(key: &str, message: impl std::fmt::Display) -> CliError {
+    CliError::usage(format!("{key}: {message}"))
+}
+
+/// Checks every key; the error names the key and what is allowed.
+pub fn validate(config: Config) -> Result<Plan, CliError> {
+    if config.missions.is_empty() {
+        return Err(key_error("missions", "must name at least one mission"));
+    }
+    if config.methods.is_empty() {
+        return Err(key_error("methods", "must name at least one method"));
+    }
+    if config.designs == 0 {
+        return Err(key_error("designs", "must be at least 1"));
+    }
+    if config.assessment_seeds == 0 {
+        return Err(key_error("assessment_seeds", "must be at least 1"));
+    }
+    if config.budget == 0 {
+        return Err(key_error("budget", "must be at least 1"));
+    }
+    let robots = config.robots.unwrap_or(DEFAULT_ROBOTS);
+    let mut missions = Vec::new();
+    for name in &config.missions {
+        let index = MISSIONS
+            .iter()
+            .position(|m| m.name == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = MISSIONS.iter().map(|m| m.name).collect();
+                key_error(
+                    "missions",
+                    format!("unknown mission `{name}`; allowed: {}", names.join(", ")),
+                )
+            })?;
+        if missions.iter().any(|m: &Mission| m.index == index) {
+            return Err(key_error("missions", format!("`{name}` is listed twice")));
+        }
+        let id = MissionId::from_name(name).map_err(|e| key_error("missions", e))?;
+        let duration = config
+            .duration
+            .unwrap_or_else(|| f64::from(id.default_duration_s()));
+        let spec = mission_spec(id, robots, duration).map_err(|e| {
+            key_error(
+                "robots/duration",
+                e.message.replace("--duration", "duration"),
+            )
+        })?;
+        missions.push(Mission {
+            name: MISSIONS[index].name,
+            index,
+            spec,
+        });
+    }
+    let mut list = Vec::new();
+    for name in &config.methods {
+        let index = methods::METHODS
+            .iter()
+            .position(|m| m == name)
+            .ok_or_else(|| {
+                key_error(
+                    "methods",
+                    format!(
+                        "unknown method `{name}`; allowed: {}",
+                        methods::METHODS.join(", ")
+                    ),
+                )
+            })?;
+        if list.iter().any(|m: &Method| m.index == index) {
+            return Err(key_error("methods", format!("`{name}` is listed twice")));
+        }
+        list.push(Method {
+            name: methods::METHODS[index],
+            index,
+        });
+    }
+    let modules = if list.iter().any(|m| m.name == "arlequin") {
+        let path = config
+            .modules
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(DEFAULT_MODULES));
+        let set = crate::modules::ModuleSet::read(&path).map_err(|e| match &config.modules {
+            Some(_) => key_error("modules", e),
+            None => key_error(
+                "modules",
+                format!(
+                    "not given, and the default {DEFAULT_MODULES} (relative to the current directory) cannot be read: {e}; method arlequin needs a module set"
+                ),
+            ),
+        })?;
+        Some(set.modules.iter().map(|m| m.weights.clone()).collect())
+    } else {
+        None
+    };
+    let plan = Plan {
+        config,
+        missions,
+        methods: list,
+        modules,
+    };
+    check_budget(&plan)?;
+    Ok(plan)
+}
+
+/// The runs of one EvoStick generation: EvoStick's budget must be a multiple of it.
+pub fn evostick_generation() -> u64 {
+    let o = crate::evo::EvoOptions::default();
+    (o.population * o.runs_per_individual) as u64
+}
+
+/// Checks the budget against every method: EvoStick needs whole generations, the racing
+/// methods at least irace's minimum for their grammar.
+fn check_budget(plan: &Plan) -> Result<(), CliError> {
+    let budget = plan.config.budget;
+    for method in &plan.methods {
+        if method.name == "evostick" && !budget.is_multiple_of(evostick_generation()) {
+            return Err(key_error(
+                "budget",
+                format!(
+                    "{budget} is not a multiple of {} (one EvoStick generation); method evostick needs whole generations",
+                    evostick_generation()
+                ),
+            ));
+        }
+        let spec = job_spec(plan, method, &plan.missions[0], 0)?;
+        methods::optimizer(&spec)
+            .map_err(|e| key_error("budget", format!("method {}: {e}", method.name)))?;
+    }
+    Ok(())
+}
+
+/// The job spec of design `design` of a cell.
+pub fn job_spec(
+    plan: &Plan,
+    method: &Method,
+    mission: &Mission,
+    design: u32,
+) -> Result<crate::engine::JobSpec, CliError> {
+    methods::job_spec(&methods::DesignRequest {
+        method: method.name.to_owned(),
+        mission: mission.spec,
+        budget: plan.config.budget,
+        seed: super::design_seed(plan.config.seed, method.index, mission.index, design),
+        non_elitist: false,
+        test: "f-test".to_owned(),
+        modules: if method.name == "arlequin" {
+            plan.modules.clone()
+        } else {
+            None
+        },
+    })
+    .map_err(CliError::usage)
+}
+
+/// Refuses a configuration that differs from the one `dir` was started with; the error names
+/// the keys that differ.
+pub fn check_same(previous_text: &str, config: &Config, dir: &Path) -> Result<(), CliError> {
+    let file = dir.join("config.toml");
+    let previous = parse(previous_text, &file.display().to_string())?;
+    if previous == *config {
+        return Ok(());
+    }
+    let a = toml::Table::try_from(&previous).map_err(|e| CliError::from(anyhow::anyhow!(e)))?;
+    let b = toml::Table::try_from(config).map_err(|e| CliError::from(anyhow::anyhow!(e)))?;
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let differ: Vec<&str> = keys
+        .into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(String::as_str)
+        .collect();
+    Err(CliError::usage(format!(
+        "{} holds an experiment with a different configuration (keys differing: {}; see {}); use another --out, or the same configuration to resume",
+        dir.display(),
+        differ.join(", "),
+        file.display()
+    )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_keys_are_named() {
+        let e = parse(
+            "missions = [\"foraging\"]\nmethods = [\"chocolate\"]\ndesigns = 1\nbudget = 2000\nassessment_seeds = 1\nseed = 1\ncolour = 3\n",
+            "x.toml",
+        )
+        .unwrap_err();
+        assert_eq!(e.code, 2);
+        assert!(e.message.contains("colour"), "{}", e.message);
+    }
+}

@@ -1,0 +1,120 @@
+//! `arlequin experiment` (a study: several design methods on several missions, each design
+//! assessed in the design model and in pseudo-reality, resumable) and `arlequin report` (its
+//! statistics, paired tests, notched boxplots, Markdown and HTML).
+//!
+//! Design `d` (from 0) of method `m` on mission `k` has the seed
+//! `mix64(S ^ mix64((m << 48) | (k << 32) | d))`, where `S` is the configuration's `seed`, `m`
+//! the method's index in `chocolate, evostick, arlequin`, `k` the mission's index in the mission
+//! registry (`arlequin missions`: aggregation-xor 0, foraging 1) and `mix64` the SplitMix64
+//! finaliser. A design's seeds therefore depend neither on the order of the configuration's
+//! lists nor on the other methods and missions of the study.
+
+mod config;
+mod plot;
+mod report;
+mod results;
+mod run;
+mod stats;
+
+use super::CliError;
+use sim_core::rng::mix64;
+use std::path::PathBuf;
+
+/// Arguments of `arlequin experiment`.
+#[derive(Debug, clap::Args)]
+pub struct ExperimentArgs {
+    /// The experiment's TOML file: missions, methods, designs (per method and mission),
+    /// budget, assessment_seeds, seed, and optionally robots, duration, modules.
+    #[arg(long)]
+    config: PathBuf,
+    /// Output directory: its store (`store/`), a copy of the configuration and
+    /// `results.json`. Re-running the same command resumes; another configuration is refused.
+    #[arg(long)]
+    out: PathBuf,
+    /// Worker threads (0 = one per core). The results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `arlequin report`.
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// The directory of an experiment (holding `results.json`); the report is written there.
+    dir: PathBuf,
+    /// Print the statistics as one JSON object instead of the list of files written.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The seed of design `design` of method `method` (index in [`crate::methods::METHODS`]) on
+/// mission `mission` (index in [`sim_core::MISSIONS`]), in an experiment of seed `seed`.
+pub fn design_seed(seed: u64, method: usize, mission: usize, design: u32) -> u64 {
+    let cell = ((method as u64) << 48) | ((mission as u64) << 32) | u64::from(design);
+    mix64(seed ^ mix64(cell))
+}
+
+/// Runs `arlequin experiment`.
+pub fn run_experiment(args: ExperimentArgs) -> Result<(), CliError> {
+    let (plan, text) = config::load(&args.config)?;
+    let started = std::time::Instant::now();
+    let outcome = run::run(&plan, &text, &args.out, args.threads)?;
+    let results = args.out.join("results.json");
+    if args.json {
+        let value = serde_json::json!({
+            "results": results,
+            "designs": outcome.designs,
+            "designs_resumed": outcome.designs_resumed,
+            "simulated_now": outcome.simulated_now,
+            "wall_time_s": started.elapsed().as_secs_f64(),
+        });
+        println!("{value}");
+    } else {
+        println!(
+            "{} designs ({} already finished), {} runs simulated now, {:.1} s: {}",
+            outcome.designs,
+            outcome.designs_resumed,
+            outcome.simulated_now,
+            started.elapsed().as_secs_f64(),
+            results.display()
+        );
+    }
+    Ok(())
+}
+
+/// Runs `arlequin report`.
+pub fn run_report(args: ReportArgs) -> Result<(), CliError> {
+    let results = results::Results::read(&args.dir.join("results.json"))?;
+    let report = report::Report::of(&results);
+    let mut written = report::write(&report, &results, &args.dir)?;
+    written.extend(plot::write_all(&report, &args.dir)?);
+    if args.json {
+        let value = serde_json::json!({ "files": written, "report": report });
+        println!("{value}");
+    } else {
+        for f in &written {
+            println!("{}", f.display());
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn design_seeds_are_distinct_and_documented() {
+        let mut seen = std::collections::HashSet::new();
+        for m in 0..3 {
+            for k in 0..2 {
+                for d in 0..50 {
+                    assert!(seen.insert(design_seed(7, m, k, d)));
+                }
+            }
+        }
+        assert_eq!(design_seed(7, 1, 0, 3), mix64(7 ^ mix64((1 << 48) | 3)));
+    }
+}

@@ -1,0 +1,140 @@
+//! The results of an experiment, `DIR/results.json`: the configuration, then one record per
+//! design with its best control software and its assessment in both models.
+
+use crate::cli::CliError;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The value of the `format` field.
+pub const FORMAT: &str = "arlequin-experiment";
+/// The only `version` this build reads and writes.
+pub const VERSION: u64 = 1;
+
+/// The document of `results.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Results {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Always [`VERSION`].
+    pub version: u64,
+    /// The configuration the experiment ran with.
+    pub config: super::config::Config,
+    /// Missions, in configuration order.
+    pub missions: Vec<String>,
+    /// Methods, in configuration order.
+    pub methods: Vec<String>,
+    /// Robots per run.
+    pub robots: u32,
+    /// Run length, seconds, per mission (same order as `missions`).
+    pub durations_s: Vec<f64>,
+    /// Every design, by mission, then method, then design index.
+    pub designs: Vec<DesignRecord>,
+}
+
+/// One design and its assessment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignRecord {
+    /// Method name.
+    pub method: String,
+    /// Mission name.
+    pub mission: String,
+    /// Index of the design within its (method, mission) cell, from 0.
+    pub design: u32,
+    /// The design's seed.
+    pub seed: u64,
+    /// The best control software: the AutoMoDe configuration string of a PFSM, or the
+    /// canonical text of a network.
+    pub best: String,
+    /// The best network's weights (EvoStick), for `arlequin eval --network`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub best_weights: Option<Vec<f64>>,
+    /// The best design's mean score at the end of the design (over its race instances, or its
+    /// post-evaluation runs for EvoStick).
+    pub final_mean: f64,
+    /// Number of runs behind `final_mean`.
+    pub final_runs: u64,
+    /// Simulation runs the design used.
+    pub budget_used: u64,
+    /// Scores on the assessment seeds in the design model.
+    pub design_model_scores: Vec<f64>,
+    /// Scores on the same seeds in pseudo-reality.
+    pub pseudo_reality_scores: Vec<f64>,
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+impl DesignRecord {
+    /// Mean assessment score in the design model.
+    pub fn design_model_mean(&self) -> f64 {
+        mean(&self.design_model_scores)
+    }
+
+    /// Mean assessment score in pseudo-reality.
+    pub fn pseudo_reality_mean(&self) -> f64 {
+        mean(&self.pseudo_reality_scores)
+    }
+
+    /// The drop: design-model mean minus pseudo-reality mean.
+    pub fn drop(&self) -> f64 {
+        self.design_model_mean() - self.pseudo_reality_mean()
+    }
+}
+
+impl Results {
+    /// Reads `path`, refusing another format or version (exit 2).
+    pub fn read(path: &Path) -> Result<Results, CliError> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            CliError::usage(format!(
+                "{}: {e} (run `arlequin experiment` first)",
+                path.display()
+            ))
+        })?;
+        let value: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| CliError::usage(format!("{}: {e}", path.display())))?;
+        if value.get("format").and_then(|f| f.as_str()) != Some(FORMAT)
+            || value.get("version").and_then(serde_json::Value::as_u64) != Some(VERSION)
+        {
+            return Err(CliError::usage(format!(
+                "{}: not an experiment results file (format {FORMAT}, version {VERSION})",
+                path.display()
+            )));
+        }
+        serde_json::from_value(value)
+            .map_err(|e| CliError::usage(format!("{}: {e}", path.display())))
+    }
+
+    /// Writes `path` atomically (a temporary file renamed over it).
+    pub fn write(&self, path: &Path) -> Result<(), CliError> {
+        let text = serde_json::to_string_pretty(self).map_err(anyhow::Error::from)?;
+        write_atomic(path, &(text + "\n"))
+    }
+
+    /// The designs of one cell, by design index.
+    pub fn cell(&self, mission: &str, method: &str) -> Vec<&DesignRecord> {
+        let mut v: Vec<&DesignRecord> = self
+            .designs
+            .iter()
+            .filter(|d| d.mission == mission && d.method == method)
+            .collect();
+        v.sort_by_key(|d| d.design);
+        v
+    }
+}
+
+/// Writes `text` to `path` through a temporary file in the same directory.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), CliError> {
+    write_bytes_atomic(path, text.as_bytes())
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory.
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| CliError {
+            code: 1,
+            message: format!("cannot write {}: {e}", path.display()),
+        })
+}

@@ -1,0 +1,292 @@
+//! Running an experiment: every design as a job of one store (`DIR/store`), then each best
+//! design assessed on fresh seeds in the design model and in pseudo-reality, its scores also
+//! kept in the store, so that re-running the same command resumes where it stopped.
+
+use super::config::{self, Method, Mission, Plan};
+use super::results::{DesignRecord, Results, write_atomic};
+use crate::cli::CliError;
+use crate::cli::options::{engine_parts, thread_pool};
+use crate::engine::{self, EngineError, JobSpec};
+use crate::evaluator::local::LocalEvaluator;
+use crate::methods;
+use crate::optimizer::{DesignResult, Progress};
+use crate::store::{Job, JobStatus, Store, StoredKey};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use sim_core::rng::derive_run_seed;
+use sim_core::{ControlSoftware, EvalKey, Evaluation, ModelParams, evaluate};
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What a run of the experiment did.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Outcome {
+    /// Designs in the experiment.
+    pub designs: usize,
+    /// Simulations run by this call.
+    pub simulated_now: u64,
+    /// Designs that were already finished in the store.
+    pub designs_resumed: usize,
+}
+
+/// Prepares `dir` (refusing another configuration), then runs or resumes every design.
+pub fn run(plan: &Plan, text: &str, dir: &Path, threads: usize) -> Result<Outcome, CliError> {
+    let internal = |what: String| CliError {
+        code: 1,
+        message: what,
+    };
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::usage(format!("--out {}: {e}", dir.display())))?;
+    let copy = dir.join("config.toml");
+    match std::fs::read_to_string(&copy) {
+        Ok(previous) => config::check_same(&previous, &plan.config, dir)?,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => write_atomic(&copy, text)?,
+        Err(e) => return Err(internal(format!("cannot read {}: {e}", copy.display()))),
+    }
+    let store = Store::open(dir.join("store")).map_err(|e| CliError::usage(e.to_string()))?;
+    let (runtime, evaluator) = engine_parts(threads)?;
+    let pool = thread_pool(threads)?;
+    let c = &plan.config;
+    let per_design = c.budget + 2 * u64::from(c.assessment_seeds);
+    let cells = plan.missions.len() * plan.methods.len() * c.designs as usize;
+    let bar = progress_bar(per_design * cells as u64);
+    let cancel = Arc::new(AtomicBool::new(false));
+    // Ctrl-C: stop after the current batch with everything flushed.
+    let flag = cancel.clone();
+    runtime.spawn(async move {
+        if tokio::signal::ctrl_c().await.is_ok() {
+            flag.store(true, Ordering::SeqCst);
+        }
+    });
+    let mut designs = Vec::with_capacity(cells);
+    let jobs = store
+        .jobs()
+        .map_err(|e| CliError::from(anyhow::Error::from(e)))?;
+    let mut outcome = Outcome {
+        designs: cells,
+        simulated_now: 0,
+        designs_resumed: 0,
+    };
+    for mission in &plan.missions {
+        for method in &plan.methods {
+            for d in 0..c.designs {
+                if cancel.load(Ordering::SeqCst) {
+                    return Err(interrupted());
+                }
+                let spec = config::job_spec(plan, method, mission, d)?;
+                let ctx = Context {
+                    store: &store,
+                    jobs: &jobs,
+                    bar: &bar,
+                    base: bar.position(),
+                };
+                bar.set_message(format!("{} on {} design {d}", method.name, mission.name));
+                let (result, simulated, resumed) =
+                    design(&ctx, &spec, &runtime, &evaluator, &cancel)?;
+                outcome.simulated_now += simulated;
+                outcome.designs_resumed += usize::from(resumed);
+                bar.set_position(ctx.base + c.budget);
+                let (record, simulated) =
+                    assess(&ctx, plan, method, mission, d, &spec, &result, &pool)?;
+                outcome.simulated_now += simulated;
+                designs.push(record);
+            }
+        }
+    }
+    bar.finish_and_clear();
+    let results = Results {
+        format: super::results::FORMAT.to_owned(),
+        version: super::results::VERSION,
+        config: plan.config.clone(),
+        missions: plan.missions.iter().map(|m| m.name.to_owned()).collect(),
+        methods: plan.methods.iter().map(|m| m.name.to_owned()).collect(),
+        robots: plan.missions[0].spec.robots,
+        durations_s: plan
+            .missions
+            .iter()
+            .map(|m| f64::from(m.spec.ticks) / f64::from(sim_core::params::TICKS_PER_SECOND))
+            .collect(),
+        designs,
+    };
+    results.write(&dir.join("results.json"))?;
+    Ok(outcome)
+}
+
+struct Context<'a> {
+    store: &'a Store,
+    /// The jobs of the store when the experiment started.
+    jobs: &'a [Job],
+    bar: &'a ProgressBar,
+    /// Position of the bar when this design started.
+    base: u64,
+}
+
+/// Runs (or resumes) one design; a finished one is read from the store without replay.
+/// Returns the result, the simulations run now, and whether it was already finished.
+fn design(
+    ctx: &Context<'_>,
+    spec: &JobSpec,
+    runtime: &tokio::runtime::Runtime,
+    evaluator: &LocalEvaluator,
+    cancel: &AtomicBool,
+) -> Result<(DesignResult, u64, bool), CliError> {
+    let store_err = |e: crate::store::StoreError| CliError::from(anyhow::Error::from(e));
+    let job = match ctx.jobs.iter().find(|j| j.spec == *spec) {
+        Some(j) => {
+            if let (JobStatus::Finished, Some(result)) = (&j.status, &j.result) {
+                return Ok((result.clone(), 0, true));
+            }
+            j.id
+        }
+        None => ctx.store.create_job(spec).map_err(store_err)?,
+    };
+    let optimizer = methods::optimizer(spec).map_err(CliError::usage)?;
+    let bar = ctx.bar;
+    let base = ctx.base;
+    let outcome = runtime.block_on(engine::run(
+        job,
+        spec,
+        optimizer,
+        ctx.store,
+        evaluator,
+        cancel,
+        |p: &Progress| bar.set_position(base + p.budget_used.min(p.budget)),
+    ));
+    match outcome {
+        Ok(o) => Ok((o.result, o.evaluated, false)),
+        Err(EngineError::Cancelled) => Err(interrupted()),
+        Err(e) => Err(CliError {
+            code: 1,
+            message: format!("design of job {job}: {e}"),
+        }),
+    }
+}
+
+/// Assesses the best design of `result` on the experiment's fresh seeds in both models
+/// (the seeds of `arlequin design`'s assessment); scores already in the store are reused.
+#[allow(clippy::too_many_arguments)]
+fn assess(
+    ctx: &Context<'_>,
+    plan: &Plan,
+    method: &Method,
+    mission: &Mission,
+    design: u32,
+    spec: &JobSpec,
+    result: &DesignResult,
+    pool: &rayon::ThreadPool,
+) -> Result<(DesignRecord, u64), CliError> {
+    let best = result.elites.first().ok_or_else(|| CliError {
+        code: 1,
+        message: format!(
+            "{} design {design} on {} has no result",
+            method.name, mission.name
+        ),
+    })?;
+    let seeds = plan.config.assessment_seeds;
+    let mut simulated = 0;
+    let mut scores = Vec::new();
+    for model in [ModelParams::DESIGN, ModelParams::PSEUDO_REALITY] {
+        let keys: Vec<EvalKey> = (0..seeds)
+            .map(|i| EvalKey {
+                control: best.control.clone(),
+                mission: spec.mission,
+                model,
+                seed: derive_run_seed(spec.seed ^ 0xA55E_55ED_0000_0000, u64::from(i)),
+            })
+            .collect();
+        let (s, n) = scores_of(ctx, &keys, pool)?;
+        simulated += n;
+        scores.push(s);
+    }
+    let pseudo_reality_scores = scores.pop().unwrap_or_default();
+    let design_model_scores = scores.pop().unwrap_or_default();
+    let record = DesignRecord {
+        method: method.name.to_owned(),
+        mission: mission.name.to_owned(),
+        design,
+        seed: spec.seed,
+        best: best.text.clone(),
+        best_weights: match &best.control {
+            ControlSoftware::Network(n) => Some(n.weights().to_vec()),
+            _ => None,
+        },
+        final_mean: result.mean_scores.first().copied().unwrap_or(f64::NAN),
+        final_runs: result.runs.first().copied().unwrap_or(0),
+        budget_used: result.budget_used,
+        design_model_scores,
+        pseudo_reality_scores,
+    };
+    Ok((record, simulated))
+}
+
+/// The scores of `keys`: from the store when there, else simulated (in parallel) and stored.
+fn scores_of(
+    ctx: &Context<'_>,
+    keys: &[EvalKey],
+    pool: &rayon::ThreadPool,
+) -> Result<(Vec<f64>, u64), CliError> {
+    let internal = |message: String| CliError { code: 1, message };
+    let stored: Vec<StoredKey> = keys
+        .iter()
+        .map(StoredKey::new)
+        .collect::<Result<_, _>>()
+        .map_err(internal)?;
+    let mut found: Vec<Option<Evaluation>> = Vec::with_capacity(keys.len());
+    for k in &stored {
+        let e = ctx
+            .store
+            .evaluation(k)
+            .map_err(|e| internal(e.to_string()))?;
+        if e.is_some() {
+            ctx.bar.inc(1);
+        }
+        found.push(e);
+    }
+    let missing: Vec<usize> = (0..keys.len()).filter(|i| found[*i].is_none()).collect();
+    let fresh: Result<Vec<Evaluation>, String> = pool.install(|| {
+        missing
+            .par_iter()
+            .map(|i| {
+                let e = evaluate(&keys[*i]).map_err(|e| e.to_string());
+                ctx.bar.inc(1);
+                e
+            })
+            .collect()
+    });
+    let fresh = fresh.map_err(internal)?;
+    let to_store: Vec<(StoredKey, Evaluation)> = missing
+        .iter()
+        .zip(&fresh)
+        .map(|(i, e)| (stored[*i].clone(), *e))
+        .collect();
+    // Recorded under job 0: no design job owns the assessment runs.
+    ctx.store
+        .put_evaluations(0, &to_store)
+        .and_then(|()| ctx.store.flush())
+        .map_err(|e| internal(e.to_string()))?;
+    for (i, e) in missing.iter().zip(fresh) {
+        found[*i] = Some(e);
+    }
+    let scores = found.into_iter().flatten().map(|e| e.score).collect();
+    Ok((scores, missing.len() as u64))
+}
+
+fn progress_bar(total: u64) -> ProgressBar {
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} runs [{elapsed_precise}<{eta_precise}] {msg}",
+        )
+        .expect("static template"),
+    );
+    bar
+}
+
+fn interrupted() -> CliError {
+    CliError {
+        code: 130,
+        message: "interrupted; everything evaluated is stored: run the same command to resume"
+            .to_owned(),
+    }
+}
