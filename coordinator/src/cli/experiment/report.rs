@@ -134,7 +134,8 @@ fn paired(a: &str, da: &[&DesignRecord], b: &str, db: &[&DesignRecord]) -> Paire
         second: b.to_owned(),
         pairs: diffs.len(),
         n: t.n,
-        statistic: t.statistic,
+        // + 0.0 turns a negative zero into 0 (a sum of no ranks prints as "-0" otherwise).
+        statistic: t.statistic + 0.0,
         method: match t.method {
             SignedRankMethod::Exact => "exact",
             SignedRankMethod::NormalApproximation => "normal",
