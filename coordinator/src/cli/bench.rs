@@ -62,6 +62,9 @@ pub struct BenchArgs {
     /// Worker processes of `--service`.
     #[arg(long, default_value_t = 2)]
     workers: u32,
+    /// Slots of each worker in the `--service` design comparison.
+    #[arg(long, default_value_t = 1)]
+    worker_slots: u32,
     /// The `arlequin-worker` binary for `--service` [default: next to this binary].
     #[arg(long)]
     worker_bin: Option<std::path::PathBuf>,
@@ -92,6 +95,9 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
         if args.workers == 0 {
             return Err(CliError::usage("--workers must be at least 1"));
         }
+        if !(1..=4096).contains(&args.worker_slots) {
+            return Err(CliError::usage("--worker-slots: allowed 1 to 4096"));
+        }
         return super::bench_service::run(&super::bench_service::Settings {
             budget: args.service_budget,
             reps: if args.capacity_only {
@@ -100,6 +106,7 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
                 args.service_reps
             },
             workers: args.workers,
+            worker_slots: args.worker_slots,
             bin: args.worker_bin.clone(),
             json: args.json,
         });

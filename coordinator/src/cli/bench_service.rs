@@ -36,6 +36,8 @@ pub struct Settings {
     pub reps: u32,
     /// Worker processes.
     pub workers: u32,
+    /// Slots of each worker in the design comparison.
+    pub worker_slots: u32,
     /// The worker binary (default: next to this binary).
     pub bin: Option<PathBuf>,
     /// JSON output.
@@ -48,6 +50,7 @@ pub struct Settings {
 pub struct ServiceBench {
     design_budget: u64,
     workers: u32,
+    worker_slots: u32,
     reps: u32,
     embedded_wall_s: Vec<f64>,
     service_wall_s: Vec<f64>,
@@ -147,7 +150,12 @@ pub fn run(settings: &Settings) -> Result<(), CliError> {
     let mut used = 0.0;
     for _ in 0..settings.reps {
         let (embedded, e_wall) = runtime.block_on(embedded_design(&spec))?;
-        let (served, s_wall) = runtime.block_on(service_design(&spec, &bin, settings.workers))?;
+        let (served, s_wall) = runtime.block_on(service_design(
+            &spec,
+            &bin,
+            settings.workers,
+            settings.worker_slots,
+        ))?;
         identical &= served == embedded_summary(&embedded);
         used = embedded.budget_used as f64;
         ratios.push(e_wall / s_wall);
@@ -159,6 +167,7 @@ pub fn run(settings: &Settings) -> Result<(), CliError> {
     let report = ServiceBench {
         design_budget: settings.budget,
         workers: settings.workers,
+        worker_slots: settings.worker_slots,
         reps: settings.reps,
         median_embedded_runs_per_s: median(embedded_wall.clone()).map(|w| used / w),
         median_service_runs_per_s: median(service_wall.clone()).map(|w| used / w),
@@ -181,10 +190,11 @@ pub fn run(settings: &Settings) -> Result<(), CliError> {
         report.median_service_over_embedded,
     ) {
         println!(
-            "design of {} runs, medians of {}: embedded {e:.1} runs/s, service with {} workers {s:.1} runs/s: {:.1} % of embedded; identical designs: {}",
+            "design of {} runs, medians of {}: embedded {e:.1} runs/s, service with {} workers of {} slots {s:.1} runs/s: {:.1} % of embedded; identical designs: {}",
             report.design_budget,
             report.reps,
             report.workers,
+            report.worker_slots,
             100.0 * r,
             report.identical_designs
         );
@@ -234,6 +244,7 @@ async fn service_design(
     spec: &JobSpec,
     bin: &Path,
     workers: u32,
+    slots: u32,
 ) -> Result<(DesignSummary, f64), CliError> {
     let dir = temp_dir("service");
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
@@ -246,7 +257,8 @@ async fn service_design(
         listener,
         shutdown.clone(),
     ));
-    let _workers = start_workers(bin, &url, workers, &["--slots", "1"])?;
+    let slots = slots.to_string();
+    let _workers = start_workers(bin, &url, workers, &["--slots", &slots])?;
     // Let the workers connect before the clock starts.
     tokio::time::sleep(Duration::from_millis(1500)).await;
     let mut client = v1::jobs_client::JobsClient::connect(url.clone())
