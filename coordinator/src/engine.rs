@@ -13,6 +13,7 @@
 
 use crate::evaluator::{EvalResult, Evaluator, EvaluatorError};
 use crate::optimizer::{Ask, DesignResult, Optimizer, Progress, Task};
+use crate::store::keys::KeyTemplate;
 use crate::store::{JobStatus, Store, StoreError, StoredKey};
 use serde::{Deserialize, Serialize};
 use sim_core::{ControlSoftware, EvalKey, Evaluation, MODEL_VERSION, MissionSpec, ModelParams};
@@ -135,6 +136,7 @@ pub async fn run<O: Optimizer, E: Evaluator>(
         spec,
         store,
         candidates: HashMap::new(),
+        templates: HashMap::new(),
         evaluated: 0,
         reused: 0,
     };
@@ -178,6 +180,8 @@ struct Engine<'a> {
     spec: &'a JobSpec,
     store: &'a Store,
     candidates: HashMap<u64, ControlSoftware>,
+    /// Each candidate's key template (its key text is formatted once per job).
+    templates: HashMap<u64, KeyTemplate>,
     evaluated: u64,
     reused: u64,
 }
@@ -255,7 +259,13 @@ impl Engine<'_> {
                 model: self.spec.model,
                 seed: task.seed,
             };
-            let stored = StoredKey::new(&key).map_err(|message| invalid(task, message))?;
+            let template = match self.templates.entry(task.candidate) {
+                Entry::Occupied(t) => t.into_mut(),
+                Entry::Vacant(slot) => {
+                    slot.insert(KeyTemplate::new(&key).map_err(|message| invalid(task, message))?)
+                }
+            };
+            let stored = template.key(task.seed);
             if let Some(e) = self.store.evaluation(&stored)? {
                 scores[i] = Some(checked(task, Ok(e))?.score);
                 continue;

@@ -103,6 +103,43 @@ impl StoredKey {
     }
 }
 
+/// The keys of one control software, mission and model on any seed: the canonical key with
+/// the seed left out, formatted once. `key(seed)` is byte for byte [`StoredKey::new`] of the
+/// same key with that seed (tested), at the cost of one concatenation; the engine keeps one per
+/// candidate, so a long design formats each candidate's text once instead of once per run.
+#[derive(Debug, Clone)]
+pub struct KeyTemplate {
+    head: String,
+    tail: String,
+}
+
+impl KeyTemplate {
+    /// The template of `key`'s control software, mission and model (its seed is ignored).
+    pub fn new(key: &EvalKey) -> Result<KeyTemplate, String> {
+        let probe = StoredKey::new(&EvalKey {
+            seed: 0,
+            ..key.clone()
+        })?;
+        // Every field before the seed is `name=value` without spaces, so the first " seed=0 "
+        // is the seed field.
+        let marker = " seed=0 ";
+        let at = probe.0.find(marker).expect("every key has a seed field");
+        Ok(KeyTemplate {
+            head: probe.0[..at + " seed=".len()].to_owned(),
+            tail: probe.0[at + " seed=0".len()..].to_owned(),
+        })
+    }
+
+    /// The stored key of the run on `seed`.
+    pub fn key(&self, seed: u64) -> StoredKey {
+        let mut s = String::with_capacity(self.head.len() + 20 + self.tail.len());
+        s.push_str(&self.head);
+        let _ = write!(s, "{seed}");
+        s.push_str(&self.tail);
+        StoredKey(s)
+    }
+}
+
 /// The prefix shared by every evaluation key of model version `model_version`.
 pub fn model_version_prefix(model_version: u32) -> String {
     format!("{EVAL_KEY_LAYOUT} model-version={model_version} ")

@@ -5,7 +5,7 @@ use super::*;
 use crate::engine::JobSpec;
 use crate::optimizer::{Candidate, DesignResult};
 use sim_core::controllers::pfsm::parse_config;
-use sim_core::{ControlSoftware, MissionId, MissionSpec, ModelParams};
+use sim_core::{ControlSoftware, EvalKey, MissionId, MissionSpec, ModelParams};
 
 fn spec() -> JobSpec {
     JobSpec {
@@ -226,4 +226,32 @@ fn reopen_raw(path: &std::path::Path) -> sled::Db {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     sled::open(path).expect("the store released its database")
+}
+
+#[test]
+fn key_templates_give_the_canonical_keys() {
+    use crate::store::keys::KeyTemplate;
+    use sim_core::controllers::neural::Network;
+    let network = Network::new(std::array::from_fn(|i| (i as f64 * 0.7).sin() * 3.0)).unwrap();
+    let controls = [
+        ControlSoftware::Fsm(
+            parse_config("--nstates 2 --s0 4 --att0 5 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.03 --s1 1")
+                .unwrap(),
+        ),
+        ControlSoftware::Network(network),
+    ];
+    for control in controls {
+        for model in [ModelParams::DESIGN, ModelParams::PSEUDO_REALITY] {
+            let key = |seed| EvalKey {
+                control: control.clone(),
+                mission: MissionSpec::new(MissionId::Foraging),
+                model,
+                seed,
+            };
+            let template = KeyTemplate::new(&key(99)).unwrap();
+            for seed in [0, 1, 10, 12345, u64::MAX] {
+                assert_eq!(template.key(seed), StoredKey::new(&key(seed)).unwrap());
+            }
+        }
+    }
 }
