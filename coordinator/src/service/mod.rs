@@ -30,6 +30,7 @@ use std::time::Duration;
 use tokio::net::TcpListener;
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
+use tonic::codegen::http;
 use tonic::service::interceptor::InterceptedService;
 use tonic::transport::{Identity, Server, ServerTlsConfig};
 
@@ -121,6 +122,9 @@ pub async fn serve(
     health.set_serving::<WorkServer<work::WorkService>>().await;
 
     let mut builder = Server::builder()
+        .layer(tower::util::MapResponseLayer::new(
+            oversized_is_resource_exhausted,
+        ))
         .http2_keepalive_interval(Some(Duration::from_secs(5)))
         .http2_keepalive_timeout(Some(Duration::from_secs(3)))
         .tcp_keepalive(Some(Duration::from_secs(30)));
@@ -173,4 +177,21 @@ pub async fn serve(
     store.flush_async().await?;
     tracing::info!(evaluations = store.evaluation_count(), "stopped");
     served.map_err(ServeError::from)
+}
+
+/// tonic answers a request over the decoding limit with OUT_OF_RANGE; gRPC's status-code
+/// guide names RESOURCE_EXHAUSTED for a message larger than the limit, and that is what clients
+/// of this service are told to expect. The status travels in the `grpc-status` header of the
+/// (trailers-only) response, so it is rewritten there.
+fn oversized_is_resource_exhausted<B>(mut response: http::Response<B>) -> http::Response<B> {
+    let headers = response.headers_mut();
+    let out_of_range = headers.get("grpc-status").is_some_and(|v| v == "11");
+    let oversized = headers
+        .get("grpc-message")
+        .and_then(|m| m.to_str().ok())
+        .is_some_and(|m| m.contains("message%20length%20too%20large"));
+    if out_of_range && oversized {
+        headers.insert("grpc-status", http::HeaderValue::from_static("8"));
+    }
+    response
 }

@@ -152,10 +152,8 @@ fn tokens_and_malformed_specs_get_the_right_status_and_the_coordinator_keeps_ser
             ..spec()
         };
         let oversized = submit_status(&mut client, huge).await;
-        assert!(
-            matches!(oversized.code(), Code::ResourceExhausted | Code::OutOfRange),
-            "{oversized:?}"
-        );
+        assert_eq!(oversized.code(), Code::ResourceExhausted, "{oversized:?}");
+        assert!(oversized.message().contains("too large"), "{oversized:?}");
         let unknown = client
             .get(with_token(v1::JobRequest { id: 99 }, TOKEN))
             .await
