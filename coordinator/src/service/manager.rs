@@ -67,11 +67,6 @@ impl JobManager {
         self.live.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    /// The store.
-    pub fn store(&self) -> &Store {
-        &self.store
-    }
-
     /// Starts every job the store holds as running (after a crash or a shutdown); returns
     /// their ids.
     pub fn resume_all(self: &Arc<Self>) -> Result<Vec<u64>, StoreError> {

@@ -182,6 +182,16 @@ pub async fn client(url: &str) -> JobsClient<Channel> {
     }
 }
 
+/// Submits `spec` and returns the new job's id.
+pub async fn submit(client: &mut JobsClient<Channel>, spec: v1::JobSpec) -> u64 {
+    client
+        .submit(v1::SubmitRequest { spec: Some(spec) })
+        .await
+        .expect("submit")
+        .into_inner()
+        .id
+}
+
 /// The job's info now.
 pub async fn get(client: &mut JobsClient<Channel>, id: u64) -> v1::JobInfo {
     client

@@ -84,12 +84,7 @@ fn a_design_across_three_workers_equals_the_embedded_design() {
     let rt = cluster::runtime();
     let result = rt.block_on(async {
         let mut client = cluster::client(&coordinator.url()).await;
-        let id = client
-            .submit(v1::SubmitRequest { spec: Some(spec()) })
-            .await
-            .expect("submit")
-            .into_inner()
-            .id;
+        let id = cluster::submit(&mut client, spec()).await;
         cluster::wait_result(&mut client, id, JOB_TIMEOUT).await
     });
     assert_eq!(&design_of(&result), embedded());
@@ -105,12 +100,7 @@ fn a_killed_and_a_frozen_worker_do_not_change_the_result() {
     let rt = cluster::runtime();
     let result = rt.block_on(async {
         let mut client = cluster::client(&coordinator.url()).await;
-        let id = client
-            .submit(v1::SubmitRequest { spec: Some(spec()) })
-            .await
-            .expect("submit")
-            .into_inner()
-            .id;
+        let id = cluster::submit(&mut client, spec()).await;
         cluster::wait_for_runs(&mut client, id, BUDGET / 4, JOB_TIMEOUT).await;
         workers[0].signal("KILL");
         cluster::wait_for_runs(&mut client, id, BUDGET / 2, JOB_TIMEOUT).await;
@@ -141,12 +131,7 @@ fn a_coordinator_killed_twice_resumes_to_the_same_result_without_recomputing() {
     let rt = cluster::runtime();
     let id = rt.block_on(async {
         let mut client = cluster::client(&url).await;
-        let id = client
-            .submit(v1::SubmitRequest { spec: Some(spec()) })
-            .await
-            .expect("submit")
-            .into_inner()
-            .id;
+        let id = cluster::submit(&mut client, spec()).await;
         cluster::wait_for_runs(&mut client, id, BUDGET / 3, JOB_TIMEOUT).await;
         id
     });
@@ -241,12 +226,7 @@ fn a_module_generation_on_workers_equals_the_embedded_one() {
             reevaluations: 2,
             ..Default::default()
         };
-        let id = client
-            .submit(v1::SubmitRequest { spec: Some(spec) })
-            .await
-            .expect("submit")
-            .into_inner()
-            .id;
+        let id = cluster::submit(&mut client, spec).await;
         cluster::wait_result(&mut client, id, JOB_TIMEOUT).await
     });
     assert_eq!(result.elites.len(), 6);

@@ -200,12 +200,7 @@ fn sigterm_drains_a_running_job_and_a_restart_resumes_it() {
             robots: 10,
             ..spec()
         };
-        let id = client
-            .submit(v1::SubmitRequest { spec: Some(spec) })
-            .await
-            .expect("submit")
-            .into_inner()
-            .id;
+        let id = cluster::submit(&mut client, spec).await;
         cluster::wait_for_runs(&mut client, id, 100, Duration::from_secs(60)).await;
         id
     });
