@@ -7,6 +7,7 @@ mod view;
 mod watch;
 
 pub use jobs::{CancelArgs, ResultArgs, StatusArgs, SubmitArgs, cancel, result, status, submit};
+pub use view::state_name;
 pub use watch::{WatchArgs, run as watch};
 
 use super::CliError;
@@ -85,6 +86,25 @@ pub struct Session {
 }
 
 impl ConnectArgs {
+    /// The settings of a connection to the coordinator at `url` (for commands that talk to a
+    /// coordinator only on request, such as `arlequin experiment --coordinator`).
+    pub fn to_coordinator(
+        url: &str,
+        token: Option<String>,
+        token_file: Option<PathBuf>,
+        ca_cert: Option<PathBuf>,
+        tls_domain: Option<String>,
+    ) -> ConnectArgs {
+        ConnectArgs {
+            coordinator: url.to_owned(),
+            token,
+            token_file,
+            ca_cert,
+            tls_domain,
+            json: false,
+        }
+    }
+
     /// The token from `--token` or `--token-file` (or their variables), if any.
     fn token(&self) -> Result<Option<String>, CliError> {
         let token = match (&self.token, &self.token_file) {

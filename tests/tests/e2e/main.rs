@@ -1,6 +1,7 @@
 //! End-to-end tests: repository checks and the real binaries.
 
 mod cluster;
+mod experiment_remote;
 mod resume;
 mod service;
 mod service_guard;

@@ -11,6 +11,7 @@
 
 mod config;
 mod plot;
+mod remote;
 mod report;
 mod results;
 mod run;
@@ -37,6 +38,8 @@ pub struct ExperimentArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    remote: remote::RemoteArgs,
 }
 
 /// Arguments of `arlequin report`.
@@ -60,20 +63,25 @@ pub fn design_seed(seed: u64, method: usize, mission: usize, design: u32) -> u64
 pub fn run_experiment(args: ExperimentArgs) -> Result<(), CliError> {
     let (plan, text) = config::load(&args.config)?;
     let started = std::time::Instant::now();
-    let outcome = run::run(&plan, &text, &args.out, args.threads)?;
+    let outcome = run::run(&plan, &text, &args.out, args.threads, &args.remote)?;
     let results = args.out.join("results.json");
     if args.json {
         let value = serde_json::json!({
             "results": results,
             "designs": outcome.designs,
             "designs_resumed": outcome.designs_resumed,
+            "designs_remote": outcome.designs_remote,
             "simulated_now": outcome.simulated_now,
             "wall_time_s": started.elapsed().as_secs_f64(),
         });
         println!("{value}");
     } else {
+        let remote = match &args.remote.coordinator {
+            Some(url) => format!(", {} run on {url}", outcome.designs_remote),
+            None => String::new(),
+        };
         println!(
-            "{} designs ({} already finished), {} runs simulated now, {:.1} s: {}",
+            "{} designs ({} already finished{remote}), {} runs simulated now, {:.1} s: {}",
             outcome.designs,
             outcome.designs_resumed,
             outcome.simulated_now,

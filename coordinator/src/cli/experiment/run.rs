@@ -3,6 +3,7 @@
 //! kept in the store, so that re-running the same command resumes where it stopped.
 
 use super::config::{self, Method, Mission, Plan};
+use super::remote::RemoteArgs;
 use super::results::{DesignRecord, Results, write_atomic};
 use crate::cli::CliError;
 use crate::cli::options::{engine_parts, thread_pool};
@@ -28,10 +29,19 @@ pub struct Outcome {
     pub simulated_now: u64,
     /// Designs that were already finished in the store.
     pub designs_resumed: usize,
+    /// Designs run as jobs of a coordinator by this call.
+    pub designs_remote: usize,
 }
 
-/// Prepares `dir` (refusing another configuration), then runs or resumes every design.
-pub fn run(plan: &Plan, text: &str, dir: &Path, threads: usize) -> Result<Outcome, CliError> {
+/// Prepares `dir` (refusing another configuration), then runs or resumes every design: in this
+/// process, or as jobs of the coordinator of `remote` when it names one.
+pub fn run(
+    plan: &Plan,
+    text: &str,
+    dir: &Path,
+    threads: usize,
+    remote: &RemoteArgs,
+) -> Result<Outcome, CliError> {
     let internal = |what: String| CliError {
         code: 1,
         message: what,
@@ -59,6 +69,7 @@ pub fn run(plan: &Plan, text: &str, dir: &Path, threads: usize) -> Result<Outcom
             flag.store(true, Ordering::SeqCst);
         }
     });
+    let fetched = super::remote::run_designs(plan, dir, &store, remote, &runtime, &bar, &cancel)?;
     let mut designs = Vec::with_capacity(cells);
     let jobs = store
         .jobs()
@@ -67,7 +78,11 @@ pub fn run(plan: &Plan, text: &str, dir: &Path, threads: usize) -> Result<Outcom
         designs: cells,
         simulated_now: 0,
         designs_resumed: 0,
+        designs_remote: fetched,
     };
+    // With a coordinator every design is finished by now: the bar goes on with the assessments.
+    let remote_designs = remote.coordinator.is_some();
+    let mut index = 0;
     for mission in &plan.missions {
         for method in &plan.methods {
             for d in 0..c.designs {
@@ -79,14 +94,21 @@ pub fn run(plan: &Plan, text: &str, dir: &Path, threads: usize) -> Result<Outcom
                     store: &store,
                     jobs: &jobs,
                     bar: &bar,
-                    base: bar.position(),
+                    base: if remote_designs {
+                        cells as u64 * c.budget + index * 2 * u64::from(c.assessment_seeds)
+                    } else {
+                        index * per_design
+                    },
                 };
+                index += 1;
                 bar.set_message(format!("{} on {} design {d}", method.name, mission.name));
                 let (result, simulated, resumed) =
                     design(&ctx, &spec, &runtime, &evaluator, &cancel)?;
                 outcome.simulated_now += simulated;
                 outcome.designs_resumed += usize::from(resumed);
-                bar.set_position(ctx.base + c.budget);
+                if !remote_designs {
+                    bar.set_position(ctx.base + c.budget);
+                }
                 let (record, simulated) =
                     assess(&ctx, plan, method, mission, d, &spec, &result, &pool)?;
                 outcome.simulated_now += simulated;
@@ -95,6 +117,8 @@ pub fn run(plan: &Plan, text: &str, dir: &Path, threads: usize) -> Result<Outcom
         }
     }
     bar.finish_and_clear();
+    // The designs fetched from the coordinator now were read back from the store too.
+    outcome.designs_resumed = outcome.designs_resumed.saturating_sub(fetched);
     let results = Results {
         format: super::results::FORMAT.to_owned(),
         version: super::results::VERSION,
@@ -283,7 +307,7 @@ fn progress_bar(total: u64) -> ProgressBar {
     bar
 }
 
-fn interrupted() -> CliError {
+pub(super) fn interrupted() -> CliError {
     CliError {
         code: 130,
         message: "interrupted; everything evaluated is stored: run the same command to resume"
