@@ -320,3 +320,105 @@ fn bad_input_exits_2() {
     assert!(e.contains("--fsm") || e.contains("--network"), "{e}");
     assert!(!Path::new(out).exists(), "nothing written on bad input");
 }
+
+/// The headless Chromium of the machine: `ARLEQUIN_CHROMIUM`, else `chromium` or
+/// `chromium-browser` on the PATH.
+fn chromium() -> Option<std::path::PathBuf> {
+    if let Some(path) = std::env::var_os("ARLEQUIN_CHROMIUM") {
+        return Some(path.into());
+    }
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .flat_map(|dir| ["chromium", "chromium-browser"].map(|name| dir.join(name)))
+        .find(|candidate| candidate.is_file())
+}
+
+/// The DOM of `page` after its scripts ran in headless Chromium, and Chromium's log.
+fn chromium_dom(browser: &Path, dir: &Path, page: &str) -> (String, String) {
+    let out = std::process::Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--virtual-time-budget=2000",
+        ])
+        .arg(format!("--user-data-dir={}", dir.join("profile").display()))
+        .arg("--dump-dom")
+        .arg(page)
+        .output()
+        .expect("chromium runs");
+    let log = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "chromium failed: {log}");
+    let errors: Vec<&str> = log
+        .lines()
+        .filter(|l| l.contains("CONSOLE") || l.contains("Uncaught"))
+        .collect();
+    assert!(errors.is_empty(), "the page logged errors: {errors:#?}");
+    (String::from_utf8(out.stdout).unwrap(), log)
+}
+
+/// The value of attribute `name` in the first element of `dom` from `from` on.
+fn attribute_after<'a>(dom: &'a str, from: usize, name: &str) -> &'a str {
+    let key = format!(" {name}=\"");
+    let at = from + dom[from..].find(&key).expect(name) + key.len();
+    &dom[at..at + dom[at..].find('"').unwrap()]
+}
+
+#[test]
+fn the_replay_draws_and_plays_in_headless_chromium_without_errors() {
+    let Some(browser) = chromium() else {
+        eprintln!(
+            "skipped: no chromium on the PATH (Debian's chromium package); set ARLEQUIN_CHROMIUM"
+        );
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    render(dir.path(), "aggregation-xor", &[]);
+    let page = dir.path().join("run.html");
+    let html = std::fs::read_to_string(&page).unwrap();
+    let open = "<script type=\"application/json\" id=\"run-data\">";
+    let start = html.find(open).unwrap() + open.len();
+    let end = start + html[start..].find("</script>").unwrap();
+    let data = json(&html[start..end]);
+
+    // Opened at step 30 and playing: the clock, the button and every robot drawn where the
+    // embedded frame of the clock's step puts it (the animation may have moved on a little).
+    let url = format!("file://{}#step=30&play", page.display());
+    let (dom, _) = chromium_dom(&browser, dir.path(), &url);
+    let at = dom.find("id=\"clock\">").expect("the clock") + "id=\"clock\">".len();
+    let clock = &dom[at..at + dom[at..].find('<').unwrap()];
+    let step: usize = clock
+        .strip_prefix("step ")
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("clock {clock:?}"));
+    assert!(
+        (30..=50).contains(&step) && clock.contains("/ 50"),
+        "{clock}"
+    );
+    let bots = dom.find("<g id=\"bots\">").expect("the robots' group");
+    assert_eq!(dom[bots..].matches("<circle").count(), 5, "{dom}");
+    let frame = &data["frames"][step]["p"];
+    let mut from = bots;
+    for i in 0..5 {
+        from += dom[from..].find("<circle").unwrap() + 1;
+        let cx: f64 = attribute_after(&dom, from, "cx").parse().unwrap();
+        let cy: f64 = attribute_after(&dom, from, "cy").parse().unwrap();
+        assert_eq!(
+            cx,
+            frame[3 * i].as_f64().unwrap(),
+            "robot {i} x at step {step}"
+        );
+        assert_eq!(
+            cy,
+            -frame[3 * i + 1].as_f64().unwrap(),
+            "robot {i} y at step {step}"
+        );
+    }
+    if step < 50 {
+        assert!(dom.contains(">Pause</button>"), "not playing: {clock}");
+    }
+}

@@ -169,7 +169,11 @@ const SCRIPT: &str = r##"(function () {
     setPlaying(!playing);
   });
   scrub.addEventListener("input", () => { step = Number(scrub.value); draw(); });
+  // FILE.html#step=N opens at step N; #play (or #step=N&play) starts playing at once.
+  const hash = new URLSearchParams(location.hash.slice(1));
+  if (hash.has("step")) step = Math.max(0, Math.min(last, Math.floor(Number(hash.get("step"))) || 0));
   draw();
+  if (hash.has("play")) setPlaying(true);
 })();"##;
 
 /// The HTML replay page.
