@@ -309,3 +309,36 @@ fn bench_rejects_a_duration_that_overflows_the_tick_count() {
         assert!(e.contains("duration"), "{e}");
     }
 }
+
+#[test]
+fn without_a_terminal_progress_is_logged_at_the_chosen_interval() {
+    let run = |every: &str| {
+        let out = arlequin()
+            .env("ARLEQUIN_PROGRESS_EVERY", every)
+            .args([
+                "eval",
+                "--mission",
+                "foraging",
+                "--fsm",
+                FSM,
+                "--runs",
+                "40",
+            ])
+            .args(["--threads", "1", "--json"])
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        String::from_utf8(out.stderr).unwrap()
+    };
+    let stderr = run("1");
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("eval: ") && l.contains("/40 runs"))
+        .unwrap_or_else(|| panic!("no progress line in {stderr:?}"));
+    assert!(line.contains("INFO") && line.contains("eta_s="), "{line}");
+    let stderr = run("0");
+    assert!(
+        stderr.contains("ARLEQUIN_PROGRESS_EVERY=0") && stderr.contains("using 60"),
+        "{stderr}"
+    );
+}

@@ -9,7 +9,7 @@ use crate::methods;
 use crate::optimizer::Progress;
 use crate::store::{JobStatus, Store};
 use crate::summary::Summary;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::rng::derive_run_seed;
@@ -295,14 +295,7 @@ fn run_engine(
 }
 
 fn progress_bar(budget: u64) -> ProgressBar {
-    let bar = ProgressBar::new(budget);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:30} {pos}/{len} runs [{elapsed_precise}<{eta_precise}] {msg}",
-        )
-        .expect("static template"),
-    );
-    bar
+    super::progress::bar(budget, super::progress::RUNS, "design")
 }
 
 /// Evaluates the best design on `--assess` fresh seeds (a stream the design never uses).

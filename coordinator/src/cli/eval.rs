@@ -4,7 +4,6 @@
 use super::CliError;
 use super::options::{MissionArgs, thread_pool};
 use crate::summary::Summary;
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::controllers::neural::print_network;
@@ -92,12 +91,10 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
             seed: derive_run_seed(args.seed, u64::from(i)),
         })
         .collect();
-    let bar = ProgressBar::new(u64::from(args.runs));
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} {pos}/{len} runs [{elapsed_precise}<{eta_precise}] {per_sec}",
-        )
-        .expect("static template"),
+    let bar = super::progress::bar(
+        u64::from(args.runs),
+        "{spinner} {pos}/{len} runs [{elapsed_precise}<{eta_precise}] {per_sec}",
+        "eval",
     );
     tracing::info!(
         runs = args.runs,

@@ -13,6 +13,7 @@ mod grammar;
 mod missions;
 mod modules;
 mod options;
+mod progress;
 mod render;
 mod serve;
 
@@ -99,7 +100,8 @@ pub fn main() -> ExitCode {
     init_tracing(if matches!(cli.command, Command::Serve(_)) {
         "info"
     } else {
-        "warn"
+        // The periodic progress lines of a bar that stderr cannot show.
+        "warn,progress=info"
     });
     let result = match cli.command {
         Command::Design(a) => design::run(a),

@@ -8,7 +8,6 @@ use super::options::{engine_parts, mission_spec, store_dir, thread_pool};
 use crate::modules::{ModuleSet, Provenance};
 use crate::pipeline::{self, ModulePlan};
 use crate::store::Store;
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
@@ -149,13 +148,7 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
     let (dir, temporary) = store_dir(&args.store, "modules");
     let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
     let (runtime, evaluator) = engine_parts(args.threads)?;
-    let bar = ProgressBar::new(plan.total_runs());
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:30} {pos}/{len} runs [{elapsed_precise}<{eta_precise}] {msg}",
-        )
-        .expect("static template"),
-    );
+    let bar = super::progress::bar(plan.total_runs(), super::progress::RUNS, "modules");
     let cancel = AtomicBool::new(false);
     let outcome = runtime.block_on(pipeline::generate(
         &plan,

@@ -12,7 +12,7 @@ use crate::evaluator::local::LocalEvaluator;
 use crate::methods;
 use crate::optimizer::{DesignResult, Progress};
 use crate::store::{Job, JobStatus, Store, StoredKey};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use rayon::prelude::*;
 use sim_core::rng::derive_run_seed;
 use sim_core::{ControlSoftware, EvalKey, Evaluation, ModelParams, evaluate};
@@ -297,14 +297,7 @@ fn scores_of(
 }
 
 fn progress_bar(total: u64) -> ProgressBar {
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:30} {pos}/{len} runs [{elapsed_precise}<{eta_precise}] {msg}",
-        )
-        .expect("static template"),
-    );
-    bar
+    crate::cli::progress::bar(total, crate::cli::progress::RUNS, "experiment")
 }
 
 pub(super) fn interrupted() -> CliError {
