@@ -7,8 +7,28 @@ use std::f64::consts::{PI, TAU};
 /// Normalises an angle to [-pi, pi).
 #[inline]
 pub fn wrap_pi(a: f64) -> f64 {
-    let r = (a + PI).rem_euclid(TAU) - PI;
+    let r = rem_tau(a + PI) - PI;
     if r >= PI { r - TAU } else { r }
+}
+
+/// `x.rem_euclid(TAU)`, bit for bit, without the `fmod` call for |x| < 2 TAU. `fmod` is exact, and
+/// so is `x - TAU` for x in [TAU, 2 TAU) (Sterbenz's lemma; likewise `x + TAU` for x in
+/// (-2 TAU, -TAU)), so each branch returns exactly what `rem_euclid` computes.
+#[inline]
+fn rem_tau(x: f64) -> f64 {
+    if (0.0..TAU).contains(&x) {
+        x
+    } else if x < 0.0 && x > -TAU {
+        // fmod returns x itself; rem_euclid then adds TAU.
+        x + TAU
+    } else if (TAU..2.0 * TAU).contains(&x) {
+        x - TAU
+    } else if x < -TAU && x > -2.0 * TAU {
+        // fmod returns x + TAU (exact, still negative); rem_euclid then adds TAU.
+        (x + TAU) + TAU
+    } else {
+        x.rem_euclid(TAU)
+    }
 }
 
 /// Unit vector at angle `a`.
@@ -174,6 +194,42 @@ mod tests {
             (w.distance_to_axis(DVec2::new(0.9, 0.5)) - (0.01f64 + 0.17 * 0.17).sqrt()).abs()
                 < 1e-12
         );
+    }
+
+    #[test]
+    fn rem_tau_matches_rem_euclid_bit_for_bit() {
+        let mut s = 7u64;
+        let check = |x: f64| {
+            assert_eq!(rem_tau(x).to_bits(), x.rem_euclid(TAU).to_bits(), "{x:e}");
+        };
+        for x in [
+            0.0,
+            -0.0,
+            TAU,
+            -TAU,
+            2.0 * TAU,
+            -2.0 * TAU,
+            PI,
+            -PI,
+            1e-300,
+            -1e-300,
+        ] {
+            for k in -4..=4i64 {
+                let mut y = x;
+                for _ in 0..k.abs() {
+                    y = if k > 0 { y.next_up() } else { y.next_down() };
+                }
+                check(y);
+            }
+        }
+        for _ in 0..200_000 {
+            s = crate::rng::mix64(s);
+            let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+            check((u - 0.5) * 5.0 * TAU);
+        }
+        check(f64::NAN);
+        check(f64::INFINITY);
+        check(1e300);
     }
 
     #[test]
