@@ -42,6 +42,7 @@ pub struct Readings {
 pub struct SensorScratch {
     near: Vec<Neighbour>,
     far: Vec<Neighbour>,
+    proximity: proximity::ProximityScratch,
 }
 
 /// Everything sensing needs to know about the environment.
@@ -77,6 +78,7 @@ pub fn sense<F: Fn(DVec2) -> f64>(
             &scratch.near,
             env.params.proximity_noise,
             rng,
+            &mut scratch.proximity,
         ),
         ..Readings::default()
     };

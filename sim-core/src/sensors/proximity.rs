@@ -38,6 +38,23 @@ fn ray_directions() -> [DVec2; 8] {
     std::array::from_fn(|k| dir(ray_angle(k)))
 }
 
+/// Reusable state of the proximity sensors: the ray directions (computed once) and the centres
+/// of the robots within reach this step.
+#[derive(Debug, Clone)]
+pub struct ProximityScratch {
+    rays: [DVec2; 8],
+    close: Vec<DVec2>,
+}
+
+impl Default for ProximityScratch {
+    fn default() -> Self {
+        ProximityScratch {
+            rays: ray_directions(),
+            close: Vec::new(),
+        }
+    }
+}
+
 /// The 8 noisy readings of robot `i`.
 ///
 /// A ray starts 1 mm outside the body; a ray that starts inside an obstacle does not see it
@@ -50,6 +67,7 @@ pub fn sense(
     near: &[Neighbour],
     noise: f64,
     rng: &mut Rng,
+    scratch: &mut ProximityScratch,
 ) -> [f64; 8] {
     let p = world.pos[i];
     let heading = world.facing[i];
@@ -68,10 +86,17 @@ pub fn sense(
             }
         }
     }
-    let close = near.iter().filter(|n| n.dist2 < reach2).count() > 0;
+    // Robots within reach, in the order of `near` (the order of the `min`s below).
+    let close = &mut scratch.close;
+    close.clear();
+    close.extend(
+        near.iter()
+            .filter(|n| n.dist2 < reach2)
+            .map(|n| world.pos[n.index as usize]),
+    );
     let mut out = [0.0; 8];
-    if close || n_walls > 0 {
-        for (k, r) in ray_directions().iter().enumerate() {
+    if !close.is_empty() || n_walls > 0 {
+        for (k, r) in scratch.rays.iter().enumerate() {
             let u = DVec2::new(
                 heading.x * r.x - heading.y * r.y,
                 heading.y * r.x + heading.x * r.y,
@@ -79,13 +104,8 @@ pub fn sense(
             let start = p + u * PROXIMITY_RING_RADIUS_M;
             let ray = u * PROXIMITY_RANGE_M;
             let mut t_min = f64::INFINITY;
-            for n in near {
-                if n.dist2 >= reach2 {
-                    continue;
-                }
-                if let Some(t) =
-                    segment_circle(start, ray, world.pos[n.index as usize], BODY_RADIUS_M)
-                {
+            for &c in close.iter() {
+                if let Some(t) = segment_circle(start, ray, c, BODY_RADIUS_M) {
                     t_min = t_min.min(t);
                 }
             }
