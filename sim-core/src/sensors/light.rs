@@ -2,8 +2,8 @@
 //! exponential model, occlusion by robots and walls, and uniform noise.
 
 use super::{Neighbour, noisy};
-use crate::arena::Arena;
-use crate::geometry::{segment_circle, wrap_pi};
+use crate::arena::{Arena, WALL_QUERY_REACH_M};
+use crate::geometry::{WallBox, segment_circle, wrap_pi};
 use crate::params::{BODY_HEIGHT_M, BODY_RADIUS_M};
 use crate::rng::Rng;
 use crate::robot_api::SENSOR_ANGLES;
@@ -77,27 +77,53 @@ pub fn sense(
 
 /// Whether any robot other than `i` or any wall cuts the segment from robot `i`'s origin to the
 /// light below its top (ARGoS beta48 counts only side hits, at the ray's height there).
+///
+/// Only a yes/no answer is needed, so objects that cannot block the ray are skipped: a robot can
+/// only block it within [`occlusion_reach`] of `p`, and a wall only within `horizontal * wall_frac`
+/// (every wall that close to a point of the arena's square is listed by [`Arena::walls_near`]). The bounds carry a small margin, so
+/// a skipped object is one whose test would have failed.
 fn occluded(i: usize, world: &World, arena: &Arena, near: &[Neighbour]) -> bool {
     let p = world.pos[i];
     let l = arena.light.position;
     let d = l.truncate() - p;
+    let horizontal = d.length();
+    let robot_frac = if l.z > BODY_HEIGHT_M {
+        BODY_HEIGHT_M / l.z
+    } else {
+        1.0
+    };
+    let robot_reach = horizontal * robot_frac * (1.0 + MARGIN) + BODY_RADIUS_M + MARGIN;
+    let robot_reach2 = robot_reach * robot_reach;
     for n in near {
+        if n.dist2 > robot_reach2 {
+            continue;
+        }
         if segment_circle(p, d, world.pos[n.index as usize], BODY_RADIUS_M)
             .is_some_and(|t| t * l.z <= BODY_HEIGHT_M)
         {
             return true;
         }
     }
-    let horizontal = d.length();
     let wall_frac = arena.walls.iter().map(|w| w.height).fold(0.0, f64::max) / l.z.max(1e-12);
-    if p.length() + horizontal * wall_frac.min(1.0) < arena.interior_radius {
+    let wall_reach = horizontal * wall_frac.min(1.0);
+    if p.length() + wall_reach < arena.interior_radius {
         return false;
     }
-    arena
-        .walls
-        .iter()
-        .any(|w| w.segment_entry(p, d).is_some_and(|t| t * l.z <= w.height))
+    let blocks = |w: &WallBox| w.segment_entry(p, d).is_some_and(|t| t * l.z <= w.height);
+    if wall_reach * (1.0 + MARGIN) + MARGIN < WALL_QUERY_REACH_M
+        && p.abs().max_element() < arena.extent
+    {
+        arena
+            .walls_near(p)
+            .iter()
+            .any(|&w| blocks(&arena.walls[usize::from(w)]))
+    } else {
+        arena.walls.iter().any(blocks)
+    }
 }
+
+/// Relative and absolute slack (m) of the reach bounds of [`occluded`], far above rounding.
+const MARGIN: f64 = 1e-6;
 
 #[cfg(test)]
 mod tests {
