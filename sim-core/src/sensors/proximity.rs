@@ -39,12 +39,17 @@ fn ray_directions() -> [DVec2; 8] {
 }
 
 /// Reusable state of the proximity sensors: the ray directions (computed once) and the centres
-/// of the robots within reach this step.
+/// and offsets of the robots within reach this step.
 #[derive(Debug, Clone)]
 pub struct ProximityScratch {
     rays: [DVec2; 8],
-    close: Vec<DVec2>,
+    close: Vec<(DVec2, DVec2)>,
 }
+
+/// A robot whose centre lies farther than this from a ray's line cannot be hit by the ray, m: the
+/// body radius plus a margin far above the rounding of the line distance (about 1e-16 m), so the
+/// skipped segment queries are ones that would have found no intersection.
+const LINE_MISS_M: f64 = BODY_RADIUS_M + 1e-7;
 
 impl Default for ProximityScratch {
     fn default() -> Self {
@@ -92,7 +97,7 @@ pub fn sense(
     close.extend(
         near.iter()
             .filter(|n| n.dist2 < reach2)
-            .map(|n| world.pos[n.index as usize]),
+            .map(|n| (world.pos[n.index as usize], n.offset)),
     );
     let mut out = [0.0; 8];
     if !close.is_empty() || n_walls > 0 {
@@ -104,7 +109,11 @@ pub fn sense(
             let start = p + u * PROXIMITY_RING_RADIUS_M;
             let ray = u * PROXIMITY_RANGE_M;
             let mut t_min = f64::INFINITY;
-            for &c in close.iter() {
+            for &(c, offset) in close.iter() {
+                // Exact cull: the ray's line passes farther than a radius from the centre.
+                if (u.x * offset.y - u.y * offset.x).abs() > LINE_MISS_M {
+                    continue;
+                }
                 if let Some(t) = segment_circle(start, ray, c, BODY_RADIUS_M) {
                     t_min = t_min.min(t);
                 }
