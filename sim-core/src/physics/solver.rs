@@ -182,12 +182,12 @@ impl GroupSolver {
                 let jt_old = c.jt;
                 c.jt = (jt_old - vr.dot(t) * c.t_mass).clamp(-jt_max, jt_max);
                 let j = c.n * (c.jn - jn_old) + t * (c.jt - jt_old);
-                change = change.max(j.abs().max_element());
+                raise(&mut change, j.abs().max_element());
                 apply(bodies, c, j);
             }
             for (body, &touching) in bodies.iter_mut().zip(&self.touching) {
                 if touching {
-                    change = change.max(body.iterate());
+                    raise(&mut change, body.iterate());
                 }
             }
             if change < GROUP_CONVERGED {
@@ -241,6 +241,15 @@ impl GroupSolver {
                 FRICTION_ROBOT_WALL,
             ));
         }
+    }
+}
+
+/// `*change = change.max(v)` for a `change` that is never NaN, as one comparison: a NaN `v` is
+/// ignored by both, and `change` only feeds the convergence test, so the two agree on it.
+#[inline]
+fn raise(change: &mut f64, v: f64) {
+    if v > *change {
+        *change = v;
     }
 }
 
