@@ -52,6 +52,8 @@ pub struct Arena {
     pub convex: bool,
     /// Which walls lie near each point, built by [`Arena::index_walls`].
     wall_index: WallIndex,
+    /// The tallest wall's height, kept by [`Arena::index_walls`] (`None` before).
+    max_wall_height: Option<f64>,
 }
 
 impl Arena {
@@ -83,12 +85,25 @@ impl Arena {
             extent: apothem / (PI / 12.0).cos() + WALL_LENGTH_M * scale,
             convex: true,
             wall_index: WallIndex::default(),
+            max_wall_height: None,
         }
     }
 
     /// Builds the index behind [`Arena::walls_near`]; call it after the last change to `walls`.
     pub fn index_walls(&mut self) {
         self.wall_index = WallIndex::build(&self.walls, self.extent, WALL_QUERY_REACH_M);
+        self.max_wall_height = Some(Self::tallest(&self.walls));
+    }
+
+    /// The height of the tallest wall (0 without walls), m.
+    #[inline]
+    pub fn max_wall_height(&self) -> f64 {
+        self.max_wall_height
+            .unwrap_or_else(|| Self::tallest(&self.walls))
+    }
+
+    fn tallest(walls: &[WallBox]) -> f64 {
+        walls.iter().map(|w| w.height).fold(0.0, f64::max)
     }
 
     /// Indices of the walls that may lie within [`WALL_QUERY_REACH_M`] of `p` (every wall within

@@ -104,7 +104,7 @@ fn occluded(i: usize, world: &World, arena: &Arena, near: &[Neighbour]) -> bool 
             return true;
         }
     }
-    let wall_frac = arena.walls.iter().map(|w| w.height).fold(0.0, f64::max) / l.z.max(1e-12);
+    let wall_frac = arena.max_wall_height() / l.z.max(1e-12);
     let wall_reach = horizontal * wall_frac.min(1.0);
     if p.length() + wall_reach < arena.interior_radius {
         return false;
