@@ -67,6 +67,13 @@ impl Body {
     /// One solver iteration of both motors; returns the size of the impulse applied.
     #[inline]
     pub fn iterate(&mut self) -> f64 {
+        let (linear, angular) = self.iterate_parts();
+        linear.max(angular)
+    }
+
+    /// [`Body::iterate`] returning the sizes of the linear and angular impulses separately.
+    #[inline]
+    pub fn iterate_parts(&mut self) -> (f64, f64) {
         let old = self.jl;
         self.jl = (old + (self.tv - self.vel) * MASS_KG).clamp_length_max(MAX_IMPULSE);
         let dj = self.jl - old;
@@ -75,7 +82,7 @@ impl Body {
         self.ja = (old_w + (self.tw - self.omega) * INERTIA_KG_M2)
             .clamp(-MAX_ANGULAR_IMPULSE, MAX_ANGULAR_IMPULSE);
         self.omega += (self.ja - old_w) * INV_INERTIA;
-        dj.abs().max_element().max((self.ja - old_w).abs())
+        (dj.abs().max_element(), (self.ja - old_w).abs())
     }
 
     /// The solver iterations of a body with no contact: they stop as soon as nothing changes.

@@ -187,7 +187,10 @@ impl GroupSolver {
             }
             for (body, &touching) in bodies.iter_mut().zip(&self.touching) {
                 if touching {
-                    raise(&mut change, body.iterate());
+                    // Raising by both parts equals raising by their (NaN-ignoring) max.
+                    let (linear, angular) = body.iterate_parts();
+                    raise(&mut change, linear);
+                    raise(&mut change, angular);
                 }
             }
             if change < GROUP_CONVERGED {
