@@ -107,21 +107,26 @@ impl WallBox {
     /// plane the start point lies behind are skipped, as in Chipmunk's polygon query, so a segment
     /// that starts inside the box does not hit it.
     pub fn segment_entry(&self, a: DVec2, d: DVec2) -> Option<f64> {
-        let s = self.local(a);
-        let v = DVec2::new(d.dot(self.along), d.dot(self.across));
+        let q = a - self.centre;
+        // Separating axis: both ends beyond the same face plane means no hit (cheap, and true for
+        // most rays near a wall). The thin axis first, before the rest is computed: every test
+        // that returns `None` is pure, so their order cannot change the result.
+        let (sy, vy) = (q.dot(self.across), d.dot(self.across));
+        let (ey, end_y) = (self.half_thickness, sy + vy);
+        if (sy > ey && end_y > ey) || (sy < -ey && end_y < -ey) {
+            return None;
+        }
+        let s = DVec2::new(q.dot(self.along), sy);
+        let v = DVec2::new(d.dot(self.along), vy);
         let ext = [self.half_length, self.half_thickness];
         let (sa, va) = ([s.x, s.y], [v.x, v.y]);
         let inside = sa[0].abs() <= ext[0] && sa[1].abs() <= ext[1];
         if inside {
             return None;
         }
-        // Separating axis: both ends beyond the same face plane means no hit (cheap, and true for
-        // most rays near a wall).
-        for k in 0..2 {
-            let e = sa[k] + va[k];
-            if (sa[k] > ext[k] && e > ext[k]) || (sa[k] < -ext[k] && e < -ext[k]) {
-                return None;
-            }
+        let end_x = s.x + v.x;
+        if (s.x > ext[0] && end_x > ext[0]) || (s.x < -ext[0] && end_x < -ext[0]) {
+            return None;
         }
         let mut t_enter = 0.0f64;
         let mut t_exit = 1.0f64;
@@ -194,6 +199,62 @@ mod tests {
             (w.distance_to_axis(DVec2::new(0.9, 0.5)) - (0.01f64 + 0.17 * 0.17).sqrt()).abs()
                 < 1e-12
         );
+    }
+
+    /// The box query as first written: every test in the order of the axes.
+    fn segment_entry_in_axis_order(w: &WallBox, a: DVec2, d: DVec2) -> Option<f64> {
+        let s = w.local(a);
+        let v = DVec2::new(d.dot(w.along), d.dot(w.across));
+        let ext = [w.half_length, w.half_thickness];
+        let (sa, va) = ([s.x, s.y], [v.x, v.y]);
+        if sa[0].abs() <= ext[0] && sa[1].abs() <= ext[1] {
+            return None;
+        }
+        for k in 0..2 {
+            let e = sa[k] + va[k];
+            if (sa[k] > ext[k] && e > ext[k]) || (sa[k] < -ext[k] && e < -ext[k]) {
+                return None;
+            }
+        }
+        let (mut t_enter, mut t_exit) = (0.0f64, 1.0f64);
+        for k in 0..2 {
+            if va[k] == 0.0 {
+                if sa[k].abs() > ext[k] {
+                    return None;
+                }
+                continue;
+            }
+            let t1 = (-ext[k] - sa[k]) / va[k];
+            let t2 = (ext[k] - sa[k]) / va[k];
+            let (lo, hi) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
+            t_enter = t_enter.max(lo);
+            t_exit = t_exit.min(hi);
+            if t_enter > t_exit {
+                return None;
+            }
+        }
+        Some(t_enter)
+    }
+
+    #[test]
+    fn box_query_is_the_axis_order_one_bit_for_bit() {
+        let arena = crate::arena::Arena::dodecagon(1.0);
+        let mut s = 11u64;
+        let mut next = || {
+            s = crate::rng::mix64(s);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..100_000 {
+            let a = DVec2::new(next(), next()) * 1.3;
+            let d = DVec2::new(next(), next()) * if next() > 0.0 { 0.1 } else { 2.0 };
+            for w in &arena.walls {
+                assert_eq!(
+                    w.segment_entry(a, d).map(f64::to_bits),
+                    segment_entry_in_axis_order(w, a, d).map(f64::to_bits),
+                    "{a} {d}"
+                );
+            }
+        }
     }
 
     #[test]
