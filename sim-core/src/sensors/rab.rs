@@ -61,8 +61,14 @@ fn line_of_sight<F: Fn(DVec2) -> f64>(
     let d = sender.offset;
     let dist = sender.dist2.sqrt();
     let t_sender = (dist - BODY_RADIUS_M) / dist;
+    // |cross(d, offset)| / dist is the distance from a centre to the segment's line; beyond a
+    // radius (plus a margin far above its rounding) the segment query cannot find a hit.
+    let line_miss = (BODY_RADIUS_M + 1e-7) * dist;
     for k in near {
         if k.index == sender.index || k.dist2 > sender.dist2 + 4.0 * BODY_RADIUS_M * dist {
+            continue;
+        }
+        if (d.x * k.offset.y - d.y * k.offset.x).abs() > line_miss {
             continue;
         }
         if segment_circle(p, d, world.pos[k.index as usize], BODY_RADIUS_M)
