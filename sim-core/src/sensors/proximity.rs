@@ -38,6 +38,28 @@ fn ray_directions() -> [DVec2; 8] {
     std::array::from_fn(|k| dir(ray_angle(k)))
 }
 
+/// Reusable state of the proximity sensors: the ray directions (computed once) and the centres
+/// and offsets of the robots within reach this step.
+#[derive(Debug, Clone)]
+pub struct ProximityScratch {
+    rays: [DVec2; 8],
+    close: Vec<(DVec2, DVec2)>,
+}
+
+/// A robot whose centre lies farther than this from a ray's line cannot be hit by the ray, m: the
+/// body radius plus a margin far above the rounding of the line distance (about 1e-16 m), so the
+/// skipped segment queries are ones that would have found no intersection.
+const LINE_MISS_M: f64 = BODY_RADIUS_M + 1e-7;
+
+impl Default for ProximityScratch {
+    fn default() -> Self {
+        ProximityScratch {
+            rays: ray_directions(),
+            close: Vec::new(),
+        }
+    }
+}
+
 /// The 8 noisy readings of robot `i`.
 ///
 /// A ray starts 1 mm outside the body; a ray that starts inside an obstacle does not see it
@@ -50,6 +72,7 @@ pub fn sense(
     near: &[Neighbour],
     noise: f64,
     rng: &mut Rng,
+    scratch: &mut ProximityScratch,
 ) -> [f64; 8] {
     let p = world.pos[i];
     let heading = world.facing[i];
@@ -68,10 +91,17 @@ pub fn sense(
             }
         }
     }
-    let close = near.iter().filter(|n| n.dist2 < reach2).count() > 0;
+    // Robots within reach, in the order of `near` (the order of the `min`s below).
+    let close = &mut scratch.close;
+    close.clear();
+    close.extend(
+        near.iter()
+            .filter(|n| n.dist2 < reach2)
+            .map(|n| (world.pos[n.index as usize], n.offset)),
+    );
     let mut out = [0.0; 8];
-    if close || n_walls > 0 {
-        for (k, r) in ray_directions().iter().enumerate() {
+    if !close.is_empty() || n_walls > 0 {
+        for (k, r) in scratch.rays.iter().enumerate() {
             let u = DVec2::new(
                 heading.x * r.x - heading.y * r.y,
                 heading.y * r.x + heading.x * r.y,
@@ -79,13 +109,12 @@ pub fn sense(
             let start = p + u * PROXIMITY_RING_RADIUS_M;
             let ray = u * PROXIMITY_RANGE_M;
             let mut t_min = f64::INFINITY;
-            for n in near {
-                if n.dist2 >= reach2 {
+            for &(c, offset) in close.iter() {
+                // Exact cull: the ray's line passes farther than a radius from the centre.
+                if (u.x * offset.y - u.y * offset.x).abs() > LINE_MISS_M {
                     continue;
                 }
-                if let Some(t) =
-                    segment_circle(start, ray, world.pos[n.index as usize], BODY_RADIUS_M)
-                {
+                if let Some(t) = segment_circle(start, ray, c, BODY_RADIUS_M) {
                     t_min = t_min.min(t);
                 }
             }
