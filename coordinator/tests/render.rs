@@ -59,6 +59,14 @@ fn render(dir: &Path, mission: &str, extra: &[&str]) -> Value {
     json(&ok(&args))
 }
 
+/// The recording a replay page embeds (its `run-data` JSON).
+fn run_data(html: &str) -> Value {
+    let open = "<script type=\"application/json\" id=\"run-data\">";
+    let start = html.find(open).unwrap() + open.len();
+    let end = start + html[start..].find("</script>").unwrap();
+    json(&html[start..end])
+}
+
 /// The first score of `arlequin eval --runs 1` with the same options.
 fn eval_score(mission: &str, extra: &[&str]) -> f64 {
     let mut args = vec![
@@ -139,10 +147,7 @@ fn html_embeds_every_frame_and_nothing_external() {
     }
     assert!(!html.contains("src="), "external script or image");
     assert!(!html.contains("href="), "external link");
-    let open = "<script type=\"application/json\" id=\"run-data\">";
-    let start = html.find(open).unwrap() + open.len();
-    let end = start + html[start..].find("</script>").unwrap();
-    let data = json(&html[start..end]);
+    let data = run_data(&html);
     let frames = data["frames"].as_array().unwrap();
     assert_eq!(frames.len(), 50 + 1);
     assert_eq!(data["robots"], 5);
@@ -379,10 +384,7 @@ fn the_replay_draws_and_plays_in_headless_chromium_without_errors() {
     render(dir.path(), "aggregation-xor", &[]);
     let page = dir.path().join("run.html");
     let html = std::fs::read_to_string(&page).unwrap();
-    let open = "<script type=\"application/json\" id=\"run-data\">";
-    let start = html.find(open).unwrap() + open.len();
-    let end = start + html[start..].find("</script>").unwrap();
-    let data = json(&html[start..end]);
+    let data = run_data(&html);
 
     // Opened at step 30 and playing: the clock, the button and every robot drawn where the
     // embedded frame of the clock's step puts it (the animation may have moved on a little).
