@@ -21,6 +21,7 @@ pub mod evaluator;
 pub mod evo;
 pub mod irace;
 pub mod methods;
+pub mod module_parts;
 pub mod modules;
 pub mod optimizer;
 pub mod pipeline;

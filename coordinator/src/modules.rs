@@ -136,7 +136,11 @@ pub enum ModuleError {
     },
 }
 
-fn invalid(file: &str, field: impl Into<String>, message: impl Into<String>) -> ModuleError {
+pub(crate) fn invalid(
+    file: &str,
+    field: impl Into<String>,
+    message: impl Into<String>,
+) -> ModuleError {
     ModuleError::Invalid {
         file: file.to_owned(),
         field: field.into(),
@@ -144,7 +148,7 @@ fn invalid(file: &str, field: impl Into<String>, message: impl Into<String>) -> 
     }
 }
 
-fn behaviour_list() -> String {
+pub(crate) fn behaviour_list() -> String {
     BEHAVIOUR_NAMES.join(", ")
 }
 
@@ -269,7 +273,7 @@ impl ModuleSet {
             return Err(invalid(file, "modules", message));
         }
         for (k, module) in self.modules.iter().enumerate() {
-            module.validate(k, file)?;
+            module.validate_as(k, k, file)?;
         }
         Ok(())
     }
@@ -341,10 +345,16 @@ impl ModuleSet {
 }
 
 impl Module {
-    /// Checks module `k` of a set (see [`ModuleSet::validate`]).
-    fn validate(&self, k: usize, file: &str) -> Result<(), ModuleError> {
-        let field = |name: &str| format!("modules[{k}].{name}");
-        let expected = BEHAVIOUR_NAMES[k];
+    /// Checks the module found at `modules[index]` of a document, which must hold behaviour
+    /// `behaviour_id` (see [`ModuleSet::validate`]).
+    pub(crate) fn validate_as(
+        &self,
+        behaviour_id: usize,
+        index: usize,
+        file: &str,
+    ) -> Result<(), ModuleError> {
+        let field = |name: &str| format!("modules[{index}].{name}");
+        let expected = BEHAVIOUR_NAMES[behaviour_id];
         if self.behaviour != expected {
             let found = &self.behaviour;
             let message = match BEHAVIOUR_NAMES.iter().position(|b| b == found) {
@@ -370,7 +380,7 @@ impl Module {
             return Err(invalid(file, field(&name), message));
         }
         let p = &self.provenance;
-        let field = |name: &str| format!("modules[{k}].provenance.{name}");
+        let field = |name: &str| format!("modules[{index}].provenance.{name}");
         if p.design_scores.len() != p.designs as usize {
             let message = format!(
                 "holds {} scores but `designs` is {}; it must hold one score per design",

@@ -49,7 +49,12 @@ pub struct ModulePlan {
 impl ModulePlan {
     /// Every run of the pipeline: the designs and the re-evaluations.
     pub fn total_runs(&self) -> u64 {
-        6 * u64::from(self.designs) * (self.budget_per_design + u64::from(self.reevaluations))
+        6 * self.runs_per_behaviour()
+    }
+
+    /// The runs of one behaviour: its designs and their re-evaluations.
+    pub fn runs_per_behaviour(&self) -> u64 {
+        u64::from(self.designs) * (self.budget_per_design + u64::from(self.reevaluations))
     }
 
     /// The job spec of design `design` of behaviour `behaviour`.
@@ -145,12 +150,37 @@ pub async fn generate<E: Evaluator>(
     store: &Store,
     evaluator: &E,
     cancel: &AtomicBool,
-    mut on_progress: impl FnMut(PipelineProgress),
+    on_progress: impl FnMut(PipelineProgress),
 ) -> Result<ModuleSet, EngineError> {
+    let all: Vec<usize> = (0..TRAINING_MISSIONS.len()).collect();
+    let modules = generate_modules(plan, &all, store, evaluator, cancel, on_progress).await?;
+    ModuleSet::new(modules, "<generated>").map_err(|e| EngineError::InvalidSpec(e.to_string()))
+}
+
+/// Runs (or resumes) the pipeline of `plan` for the behaviours `behaviours` only (ids, in the
+/// order given), and returns their modules. A behaviour's designs and re-evaluations depend on
+/// the plan and the behaviour id alone, so a module generated here is the one the whole pipeline
+/// gives: generations of disjoint behaviour subsets (on other machines, or one after another)
+/// merge into the same module set. Progress counts the runs of these behaviours only.
+pub async fn generate_modules<E: Evaluator>(
+    plan: &ModulePlan,
+    behaviours: &[usize],
+    store: &Store,
+    evaluator: &E,
+    cancel: &AtomicBool,
+    mut on_progress: impl FnMut(PipelineProgress),
+) -> Result<Vec<Module>, EngineError> {
     plan.validate().map_err(EngineError::InvalidSpec)?;
-    let mut modules = Vec::with_capacity(6);
+    if let Some(b) = behaviours.iter().find(|&&b| b >= TRAINING_MISSIONS.len()) {
+        return Err(EngineError::InvalidSpec(format!(
+            "no behaviour {b}; behaviour ids are 0..{}",
+            TRAINING_MISSIONS.len()
+        )));
+    }
+    let mut modules = Vec::with_capacity(behaviours.len());
     let mut done = 0u64;
-    for (b, training) in TRAINING_MISSIONS.iter().enumerate() {
+    for &b in behaviours {
+        let training = &TRAINING_MISSIONS[b];
         let mut best: Option<(f64, ControlSoftware)> = None;
         let mut scores = Vec::new();
         for k in 0..plan.designs {
@@ -215,7 +245,7 @@ pub async fn generate<E: Evaluator>(
         };
         modules.push(Module::new(b, &network, provenance));
     }
-    ModuleSet::new(modules, "<generated>").map_err(|e| EngineError::InvalidSpec(e.to_string()))
+    Ok(modules)
 }
 
 /// The mean score of `control` over the plan's fresh seeds (a stream no design uses), from the

@@ -1,11 +1,13 @@
 //! `arlequin modules`: generate Arlequin's six neural modules with EvoStick (for each behaviour,
 //! K independent designs on its training mission, each re-evaluated on R fresh seeds, the best
 //! kept), and export or import a module set as NEAT 1.2 genome files. Every design is a job of
-//! one store, so an interrupted generation resumes where it stopped.
+//! one store, so an interrupted generation resumes where it stopped. A generation can be split
+//! by behaviour (`--behaviours`, written as a parts file) and the parts merged into the set.
 
 use super::CliError;
 use super::options::{engine_parts, mission_spec, store_dir, thread_pool};
-use crate::modules::{ModuleSet, Provenance};
+use crate::module_parts::{self, ModuleParts};
+use crate::modules::{Module, ModuleSet, Provenance};
 use crate::pipeline::{self, ModulePlan};
 use crate::store::Store;
 use rayon::prelude::*;
@@ -36,6 +38,16 @@ enum ModulesCommand {
     /// Read six NEAT 1.2 genome files (e.g. modules evolved with the reference stack) into a
     /// module set, each evaluated on its training mission for the provenance.
     ImportNeat(ImportArgs),
+    /// Merge the parts files of `generate --behaviours` (one plan, all six behaviours) into a
+    /// module set.
+    Merge {
+        /// The parts files.
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// The module-set file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Write each module of a set as a NEAT 1.2 genome file (exploration, stop, ...).
     ExportNeat {
         /// The module-set file.
@@ -88,7 +100,13 @@ struct GenerateArgs {
     /// Master seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// The module-set file to write.
+    /// Generate only these behaviours (comma-separated names: exploration, stop, phototaxis,
+    /// anti-phototaxis, attraction, repulsion); fewer than six write a parts file for
+    /// `modules merge` in place of a module set. Each module is the one the whole generation
+    /// gives.
+    #[arg(long, value_delimiter = ',')]
+    behaviours: Vec<String>,
+    /// The module-set file (or parts file, with --behaviours) to write.
     #[arg(long)]
     out: PathBuf,
     /// Store directory (created or resumed; default: a temporary one).
@@ -111,6 +129,7 @@ pub fn run(args: ModulesArgs) -> Result<(), CliError> {
         ModulesCommand::Generate(g) => generate(g),
         ModulesCommand::ImportNeat(i) => import(i),
         ModulesCommand::Evidence(e) => super::evidence::run(e),
+        ModulesCommand::Merge { parts, out } => merge(&parts, &out),
         ModulesCommand::ExportNeat { modules, dir } => {
             let set = ModuleSet::read(&modules).map_err(|e| CliError::usage(e.to_string()))?;
             for p in set
@@ -142,16 +161,53 @@ fn plan(args: &GenerateArgs) -> Result<ModulePlan, CliError> {
     Ok(plan)
 }
 
+/// The behaviour ids of `--behaviours` (all six when empty), in id order.
+fn behaviour_ids(names: &[String]) -> Result<Vec<usize>, CliError> {
+    if names.is_empty() {
+        return Ok((0..BEHAVIOUR_NAMES.len()).collect());
+    }
+    let mut ids = Vec::new();
+    for name in names {
+        let id = BEHAVIOUR_NAMES
+            .iter()
+            .position(|b| b == name)
+            .ok_or_else(|| {
+                CliError::usage(format!(
+                    "--behaviours: unknown behaviour \"{name}\"; allowed: {}",
+                    BEHAVIOUR_NAMES.join(", ")
+                ))
+            })?;
+        if ids.contains(&id) {
+            return Err(CliError::usage(format!(
+                "--behaviours: \"{name}\" is given twice"
+            )));
+        }
+        ids.push(id);
+    }
+    ids.sort_unstable();
+    Ok(ids)
+}
+
+fn failed(e: impl std::fmt::Display) -> CliError {
+    CliError {
+        code: 1,
+        message: e.to_string(),
+    }
+}
+
 fn generate(args: GenerateArgs) -> Result<(), CliError> {
     // Validate every job before touching the disk.
     let plan = plan(&args)?;
+    let behaviours = behaviour_ids(&args.behaviours)?;
     let (dir, temporary) = store_dir(&args.store, "modules");
     let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
     let (runtime, evaluator) = engine_parts(args.threads)?;
-    let bar = super::progress::bar(plan.total_runs(), super::progress::RUNS, "modules");
+    let total = plan.runs_per_behaviour() * behaviours.len() as u64;
+    let bar = super::progress::bar(total, super::progress::RUNS, "modules");
     let cancel = AtomicBool::new(false);
-    let outcome = runtime.block_on(pipeline::generate(
+    let outcome = runtime.block_on(pipeline::generate_modules(
         &plan,
+        &behaviours,
         &store,
         &evaluator,
         &cancel,
@@ -170,21 +226,33 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
     if temporary {
         let _ = std::fs::remove_dir_all(&dir);
     }
-    let set = outcome.map_err(|e| CliError {
-        code: 1,
-        message: e.to_string(),
-    })?;
-    for m in &set.modules {
+    let modules = outcome.map_err(failed)?;
+    for m in &modules {
         tracing::info!(behaviour = %m.behaviour, mean = m.provenance.reevaluation_mean, "module chosen");
     }
-    let set =
-        ModuleSet::new(set.modules, &args.out.display().to_string()).map_err(|e| CliError {
-            code: 1,
-            message: e.to_string(),
-        })?;
-    set.write(&args.out)
-        .map_err(|e| CliError::usage(e.to_string()))?;
-    for m in &set.modules {
+    print_modules(&modules);
+    let origin = args.out.display().to_string();
+    if behaviours.len() == BEHAVIOUR_NAMES.len() {
+        let set = ModuleSet::new(modules, &origin).map_err(failed)?;
+        set.write(&args.out)
+            .map_err(|e| CliError::usage(e.to_string()))?;
+        println!("wrote {}", args.out.display());
+    } else {
+        let parts = ModuleParts::new(plan, modules, &origin).map_err(failed)?;
+        parts
+            .write(&args.out)
+            .map_err(|e| CliError::usage(e.to_string()))?;
+        println!(
+            "wrote {} (parts file: {} of 6 behaviours; `arlequin modules merge` builds the set)",
+            args.out.display(),
+            behaviours.len()
+        );
+    }
+    Ok(())
+}
+
+fn print_modules(modules: &[Module]) {
+    for m in modules {
         println!(
             "{:<16} best re-evaluation mean {:>12.4}  (designs: {})",
             m.behaviour,
@@ -197,7 +265,18 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
                 .join(" ")
         );
     }
-    println!("wrote {}", args.out.display());
+}
+
+fn merge(files: &[PathBuf], out: &std::path::Path) -> Result<(), CliError> {
+    let parts = files
+        .iter()
+        .map(|f| ModuleParts::read(f).map(|p| (f.display().to_string(), p)))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| CliError::usage(e.to_string()))?;
+    let set = module_parts::merge(&parts).map_err(|e| CliError::usage(e.to_string()))?;
+    set.write(out).map_err(|e| CliError::usage(e.to_string()))?;
+    print_modules(&set.modules);
+    println!("wrote {}", out.display());
     Ok(())
 }
 

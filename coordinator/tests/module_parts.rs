@@ -1,0 +1,131 @@
+//! Splitting a module generation by behaviour: `modules generate --behaviours` writes parts
+//! files, `modules merge` builds from them exactly the module set of the whole generation, and
+//! bad parts (a module set, overlapping or missing behaviours, another plan) are refused by name.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn arlequin() -> Command {
+    Command::cargo_bin("arlequin").expect("the arlequin binary")
+}
+
+/// `modules generate` of a tiny plan (seed `seed`), optionally for some behaviours only.
+fn generate(out: &Path, seed: &str, behaviours: Option<&str>) {
+    let mut cmd = arlequin();
+    cmd.args([
+        "modules",
+        "generate",
+        "--budget-per-design",
+        "1000",
+        "--designs",
+        "2",
+        "--reevaluations",
+        "2",
+        "--robots",
+        "3",
+        "--duration",
+        "2",
+        "--seed",
+        seed,
+        "--out",
+    ])
+    .arg(out);
+    if let Some(b) = behaviours {
+        cmd.args(["--behaviours", b]);
+    }
+    let o = cmd.output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// `modules merge` of `parts` into `out`: its exit code and stderr.
+fn merge(parts: &[&Path], out: &Path) -> (Option<i32>, String) {
+    let o = arlequin()
+        .args(["modules", "merge"])
+        .args(parts)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn merged_parts_equal_the_whole_generation_and_bad_parts_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name);
+    generate(&path("whole.json"), "7", None);
+    generate(&path("a.json"), "7", Some("repulsion,stop"));
+    generate(
+        &path("b.json"),
+        "7",
+        Some("exploration,phototaxis,anti-phototaxis,attraction"),
+    );
+    let parts = coordinator::module_parts::ModuleParts::read(path("a.json")).unwrap();
+    let names: Vec<&str> = parts.modules.iter().map(|m| m.behaviour.as_str()).collect();
+    assert_eq!(names, ["stop", "repulsion"], "behaviour-id order");
+    assert_eq!(parts.plan.seed, 7);
+
+    let (code, err) = merge(&[&path("b.json"), &path("a.json")], &path("merged.json"));
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(
+        std::fs::read(path("merged.json")).unwrap(),
+        std::fs::read(path("whole.json")).unwrap(),
+        "merged parts are the whole generation's module set, byte for byte"
+    );
+
+    // A parts file is not a module set, and a module set is not a parts file.
+    let o = arlequin()
+        .args(["modules", "export-neat", "--dir"])
+        .arg(path("neat"))
+        .arg("--modules")
+        .arg(path("a.json"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("arlequin-modules"));
+    let (code, err) = merge(&[&path("whole.json")], &path("x.json"));
+    assert_eq!(code, Some(2));
+    assert!(err.contains("complete module set"), "{err}");
+
+    // Missing and overlapping behaviours.
+    let (code, err) = merge(&[&path("a.json")], &path("x.json"));
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains("exploration, phototaxis, anti-phototaxis, attraction"),
+        "{err}"
+    );
+    let (code, err) = merge(&[&path("a.json"), &path("a.json")], &path("x.json"));
+    assert_eq!(code, Some(2));
+    assert!(err.contains("\"stop\" is also in"), "{err}");
+
+    // Another plan (seed 8) does not merge.
+    generate(
+        &path("c.json"),
+        "8",
+        Some("exploration,phototaxis,anti-phototaxis,attraction"),
+    );
+    let (code, err) = merge(&[&path("a.json"), &path("c.json")], &path("x.json"));
+    assert_eq!(code, Some(2));
+    assert!(err.contains("only parts of one plan merge"), "{err}");
+    assert!(!path("x.json").exists(), "nothing written on error");
+
+    // Unknown and repeated behaviour names.
+    for (list, expected) in [
+        ("stop,walk", "unknown behaviour \"walk\""),
+        ("stop,stop", "given twice"),
+    ] {
+        let o = arlequin()
+            .args(["modules", "generate", "--out"])
+            .arg(path("y.json"))
+            .args(["--behaviours", list])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(expected), "{err}");
+        assert!(!path("y.json").exists());
+    }
+}
