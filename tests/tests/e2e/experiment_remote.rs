@@ -1,7 +1,8 @@
 //! `arlequin experiment --coordinator URL`: a study whose designs run as jobs of a coordinator
 //! with workers gives the same results as the embedded study; killed mid-study and started
 //! again, it follows the jobs it submitted instead of submitting them again; a finished study
-//! run again asks the coordinator nothing.
+//! run again asks the coordinator nothing; a coordinator with no room for another job makes it
+//! wait, not fail.
 
 use super::cluster::{self, Coordinator, Worker};
 use std::path::Path;
@@ -133,4 +134,28 @@ fn a_study_on_a_coordinator_equals_the_embedded_study_and_resumes_its_jobs() {
     assert_eq!(third["designs_resumed"], 3, "{third}");
     assert_eq!(third["designs_remote"], 0, "{third}");
     assert_eq!(third["simulated_now"], 0, "{third}");
+
+    // A coordinator that runs one job at a time answers RESOURCE_EXHAUSTED to the second and
+    // third submissions: the experiment waits for room and still gives the same designs.
+    let single = Coordinator::start(
+        &dir.path().join("store1"),
+        "127.0.0.1:0",
+        &["--max-jobs", "1"],
+    );
+    let url = single.url();
+    let _worker = Worker::start(dir.path(), &url, 2, &[]);
+    let queued_out = dir.path().join("queued");
+    let out = experiment(&config, &queued_out, Some(&url))
+        .env("ARLEQUIN_LOG", "info")
+        .output()
+        .expect("arlequin experiment runs");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{log}");
+    assert!(
+        log.contains("waiting for room"),
+        "no submission was refused: {log}"
+    );
+    let queued: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+    assert_eq!(queued["designs_remote"], 3, "{queued}");
+    assert_eq!(designs(&queued_out), designs(&embedded_out));
 }

@@ -186,7 +186,14 @@ async fn follow_all(
                         .insert(p.cell.clone(), answer.id);
                     write_jobs_file(path, file)?;
                 }
-                Err(status) if status.code() == Code::ResourceExhausted => break,
+                Err(status) if status.code() == Code::ResourceExhausted => {
+                    tracing::info!(
+                        design = %p.cell,
+                        answer = status.message(),
+                        "the coordinator has no room for another job; waiting for room"
+                    );
+                    break;
+                }
                 Err(status) => return Err(session.error(&status, None)),
             }
         }
