@@ -52,9 +52,17 @@ impl ModulePlan {
         6 * self.runs_per_behaviour()
     }
 
-    /// The runs of one behaviour: its designs and their re-evaluations.
+    /// The runs of one behaviour: its designs (each its budget and EvoStick's final choice
+    /// among its last population) and their re-evaluations.
     pub fn runs_per_behaviour(&self) -> u64 {
-        u64::from(self.designs) * (self.budget_per_design + u64::from(self.reevaluations))
+        u64::from(self.designs) * (self.runs_per_design() + u64::from(self.reevaluations))
+    }
+
+    /// The runs of one design: its budget, then the last population re-evaluated on fresh seeds
+    /// to choose the result (outside the budget, as in EvoStick).
+    pub fn runs_per_design(&self) -> u64 {
+        let evo = EvoJobOptions::default().evo;
+        self.budget_per_design + (evo.population * evo.post_evaluation_runs) as u64
     }
 
     /// The job spec of design `design` of behaviour `behaviour`.
@@ -209,7 +217,7 @@ pub async fn generate_modules<E: Evaluator>(
                         .result
                 }
             };
-            done += plan.budget_per_design;
+            done += plan.runs_per_design();
             let control = result
                 .elites
                 .first()
