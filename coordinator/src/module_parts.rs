@@ -57,12 +57,7 @@ impl ModuleParts {
 
     /// Reads and validates the parts file at `path`.
     pub fn read(path: impl AsRef<Path>) -> Result<ModuleParts, ModuleError> {
-        let path = path.as_ref();
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ModuleError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let (file, text) = modules::read_text(path.as_ref())?;
         let value: serde_json::Value =
             serde_json::from_str(&text).map_err(|source| ModuleError::Json {
                 file: file.clone(),

@@ -148,6 +148,15 @@ pub(crate) fn invalid(
     }
 }
 
+/// The file's name (for errors) and its text.
+pub(crate) fn read_text(path: &Path) -> Result<(String, String), ModuleError> {
+    let file = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok((file, text)),
+        Err(source) => Err(ModuleError::Io { file, source }),
+    }
+}
+
 pub(crate) fn behaviour_list() -> String {
     BEHAVIOUR_NAMES.join(", ")
 }
@@ -181,12 +190,7 @@ impl ModuleSet {
 
     /// Reads and validates the module-set file at `path`.
     pub fn read(path: impl AsRef<Path>) -> Result<ModuleSet, ModuleError> {
-        let path = path.as_ref();
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ModuleError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let (file, text) = read_text(path.as_ref())?;
         ModuleSet::parse(&text, &file)
     }
 
