@@ -1,6 +1,7 @@
 //! Splitting a module generation by behaviour: `modules generate --behaviours` writes parts
 //! files, `modules merge` builds from them exactly the module set of the whole generation, and
-//! bad parts (a module set, overlapping or missing behaviours, another plan) are refused by name.
+//! bad parts (a module set, overlapping or missing behaviours, another plan, modules out of
+//! order, unknown or of another plan inside a file) are refused by name.
 
 use assert_cmd::Command;
 use std::path::Path;
@@ -111,6 +112,33 @@ fn merged_parts_equal_the_whole_generation_and_bad_parts_are_refused() {
     assert_eq!(code, Some(2));
     assert!(err.contains("only parts of one plan merge"), "{err}");
     assert!(!path("x.json").exists(), "nothing written on error");
+
+    // A parts file edited by hand: its modules are checked against their names, order and plan.
+    let text = std::fs::read_to_string(path("a.json")).unwrap();
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit); 3] = [
+        ("out of order or repeated", |v| {
+            v["modules"].as_array_mut().unwrap().reverse()
+        }),
+        ("unknown behaviour \"walk\"", |v| {
+            v["modules"][0]["behaviour"] = "walk".into()
+        }),
+        ("differ from the file's plan", |v| {
+            v["modules"][1]["provenance"]["seed"] = 8.into()
+        }),
+    ];
+    for (expected, edit) in edits {
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        edit(&mut v);
+        std::fs::write(path("edited.json"), v.to_string()).unwrap();
+        let err = coordinator::module_parts::ModuleParts::read(path("edited.json"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains(expected) && err.contains("edited.json"),
+            "{err}"
+        );
+    }
 
     // Unknown and repeated behaviour names.
     for (list, expected) in [
