@@ -13,6 +13,7 @@ use crate::methods::{self, EvoJobOptions};
 use crate::modules::{Module, ModuleSet, Provenance};
 use crate::store::{JobStatus, Store, StoredKey};
 use serde::{Deserialize, Serialize};
+use sim_core::controllers::neural::Network;
 use sim_core::missions::{MissionId, MissionSpec};
 use sim_core::params::TICKS_PER_SECOND;
 use sim_core::rng::{derive_run_seed, mix64};
@@ -176,8 +177,51 @@ pub async fn generate_modules<E: Evaluator>(
     store: &Store,
     evaluator: &E,
     cancel: &AtomicBool,
-    mut on_progress: impl FnMut(PipelineProgress),
+    on_progress: impl FnMut(PipelineProgress),
 ) -> Result<Vec<Module>, EngineError> {
+    let all = 0..plan.designs;
+    let outcomes =
+        generate_designs(plan, behaviours, all, store, evaluator, cancel, on_progress).await?;
+    let mut modules = Vec::with_capacity(behaviours.len());
+    for (k, &b) in behaviours.iter().enumerate() {
+        let per = plan.designs as usize;
+        let designs: Vec<(f64, Network)> = outcomes[k * per..(k + 1) * per]
+            .iter()
+            .map(|o| (o.reevaluation_mean, o.network.clone()))
+            .collect();
+        modules.push(choose_module(plan, b, &designs));
+    }
+    Ok(modules)
+}
+
+/// One finished design of the pipeline: the network EvoStick chose and its re-evaluation mean.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignOutcome {
+    /// Behaviour id (0..6).
+    pub behaviour: usize,
+    /// Design index (0..designs).
+    pub design: u32,
+    /// The design's result.
+    pub network: Network,
+    /// Its mean score over the plan's re-evaluation seeds.
+    pub reevaluation_mean: f64,
+}
+
+/// Runs (or resumes) designs `designs` (a range of indices below `plan.designs`) of each of the
+/// behaviours `behaviours`, each with its re-evaluation, and returns them behaviour by
+/// behaviour, design by design. A design depends on the plan, the behaviour and its index
+/// alone, so disjoint ranges (other machines, other days) give the designs of the whole
+/// pipeline, and [`choose_module`] over all of them gives its module. Progress counts the runs
+/// of these designs only.
+pub async fn generate_designs<E: Evaluator>(
+    plan: &ModulePlan,
+    behaviours: &[usize],
+    designs: std::ops::Range<u32>,
+    store: &Store,
+    evaluator: &E,
+    cancel: &AtomicBool,
+    mut on_progress: impl FnMut(PipelineProgress),
+) -> Result<Vec<DesignOutcome>, EngineError> {
     plan.validate().map_err(EngineError::InvalidSpec)?;
     if let Some(b) = behaviours.iter().find(|&&b| b >= TRAINING_MISSIONS.len()) {
         return Err(EngineError::InvalidSpec(format!(
@@ -185,13 +229,16 @@ pub async fn generate_modules<E: Evaluator>(
             TRAINING_MISSIONS.len()
         )));
     }
-    let mut modules = Vec::with_capacity(behaviours.len());
+    if designs.is_empty() || designs.end > plan.designs {
+        return Err(EngineError::InvalidSpec(format!(
+            "designs {}..{}: a non-empty range of design indices within 0..{}",
+            designs.start, designs.end, plan.designs
+        )));
+    }
+    let mut outcomes = Vec::new();
     let mut done = 0u64;
     for &b in behaviours {
-        let training = &TRAINING_MISSIONS[b];
-        let mut best: Option<(f64, ControlSoftware)> = None;
-        let mut scores = Vec::new();
-        for k in 0..plan.designs {
+        for k in designs.clone() {
             let spec = plan.design_spec(b, k).map_err(EngineError::InvalidSpec)?;
             let found = store.jobs()?.into_iter().find(|j| j.spec == spec);
             let result = match found {
@@ -231,29 +278,45 @@ pub async fn generate_modules<E: Evaluator>(
                 behaviour: b,
                 design: k,
             });
-            scores.push(mean);
-            if best.as_ref().is_none_or(|(m, _)| mean > *m) {
-                best = Some((mean, control));
-            }
+            let ControlSoftware::Network(network) = control else {
+                return Err(EngineError::InvalidSpec(
+                    "EvoStick returned a non-network design".into(),
+                ));
+            };
+            outcomes.push(DesignOutcome {
+                behaviour: b,
+                design: k,
+                network,
+                reevaluation_mean: mean,
+            });
         }
-        let (mean, control) = best.expect("at least one design");
-        let ControlSoftware::Network(network) = control else {
-            return Err(EngineError::InvalidSpec(
-                "EvoStick returned a non-network design".into(),
-            ));
-        };
-        let provenance = Provenance {
-            seed: plan.seed,
-            budget_per_design: plan.budget_per_design,
-            designs: plan.designs,
-            reevaluations: plan.reevaluations,
-            design_scores: scores,
-            reevaluation_mean: mean,
-            mission: training.name().to_owned(),
-        };
-        modules.push(Module::new(b, &network, provenance));
     }
-    Ok(modules)
+    Ok(outcomes)
+}
+
+/// The module of behaviour `behaviour` from all its designs (`(re-evaluation mean, network)` in
+/// design order): the design with the highest mean, the first of equal ones, with the provenance
+/// of the plan.
+///
+/// # Panics
+/// If `designs` is empty or `behaviour >= 6`.
+pub fn choose_module(plan: &ModulePlan, behaviour: usize, designs: &[(f64, Network)]) -> Module {
+    let mut best = 0;
+    for (k, (mean, _)) in designs.iter().enumerate() {
+        if *mean > designs[best].0 {
+            best = k;
+        }
+    }
+    let provenance = Provenance {
+        seed: plan.seed,
+        budget_per_design: plan.budget_per_design,
+        designs: plan.designs,
+        reevaluations: plan.reevaluations,
+        design_scores: designs.iter().map(|(mean, _)| *mean).collect(),
+        reevaluation_mean: designs[best].0,
+        mission: TRAINING_MISSIONS[behaviour].name().to_owned(),
+    };
+    Module::new(behaviour, &designs[best].1, provenance)
 }
 
 /// The mean score of `control` over the plan's fresh seeds (a stream no design uses), from the

@@ -1,7 +1,8 @@
-//! Splitting a module generation by behaviour: `modules generate --behaviours` writes parts
-//! files, `modules merge` builds from them exactly the module set of the whole generation, and
-//! bad parts (a module set, overlapping or missing behaviours, another plan, modules out of
-//! order, unknown or of another plan inside a file) are refused by name.
+//! Splitting a module generation by behaviour or by design: `modules generate --behaviours
+//! [--design-range]` writes parts files, `modules merge` builds from them exactly the module set
+//! of the whole generation, and bad parts (a module set, overlapping or missing behaviours or
+//! designs, another plan, modules out of order, unknown or of another plan inside a file) are
+//! refused by name.
 
 use assert_cmd::Command;
 use std::path::Path;
@@ -12,6 +13,11 @@ fn arlequin() -> Command {
 
 /// `modules generate` of a tiny plan (seed `seed`), optionally for some behaviours only.
 fn generate(out: &Path, seed: &str, behaviours: Option<&str>) {
+    generate_with(out, seed, behaviours, &[]);
+}
+
+/// `generate` with more arguments.
+fn generate_with(out: &Path, seed: &str, behaviours: Option<&str>, more: &[&str]) {
     let mut cmd = arlequin();
     cmd.args([
         "modules",
@@ -34,6 +40,7 @@ fn generate(out: &Path, seed: &str, behaviours: Option<&str>) {
     if let Some(b) = behaviours {
         cmd.args(["--behaviours", b]);
     }
+    cmd.args(more);
     let o = cmd.output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
@@ -76,6 +83,55 @@ fn merged_parts_equal_the_whole_generation_and_bad_parts_are_refused() {
         std::fs::read(path("whole.json")).unwrap(),
         "merged parts are the whole generation's module set, byte for byte"
     );
+
+    // Split by design too: the four behaviours of b.json, design 0 then design 1.
+    let four = Some("exploration,phototaxis,anti-phototaxis,attraction");
+    generate_with(&path("d0.json"), "7", four, &["--design-range", "0..1"]);
+    generate_with(&path("d1.json"), "7", four, &["--design-range", "1..2"]);
+    let d0 = coordinator::module_parts::ModuleParts::read(path("d0.json")).unwrap();
+    assert!(d0.modules.is_empty());
+    assert_eq!(d0.designs.len(), 4);
+    let (code, err) = merge(
+        &[&path("d1.json"), &path("a.json"), &path("d0.json")],
+        &path("merged-designs.json"),
+    );
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(
+        std::fs::read(path("merged-designs.json")).unwrap(),
+        std::fs::read(path("whole.json")).unwrap(),
+        "parts split by design merge into the whole generation's module set, byte for byte"
+    );
+    for (files, expected) in [
+        (&["a.json", "d0.json"][..], "designs [1] of exploration"),
+        (
+            &["a.json", "d0.json", "d0.json"][..],
+            "design 0 of \"exploration\" is also in",
+        ),
+        (
+            &["b.json", "d0.json"][..],
+            "a behaviour comes whole or by designs",
+        ),
+    ] {
+        let files: Vec<_> = files.iter().map(|f| path(f)).collect();
+        let refs: Vec<&Path> = files.iter().map(|f| f.as_path()).collect();
+        let (code, err) = merge(&refs, &path("x.json"));
+        assert_eq!(code, Some(2), "{err}");
+        assert!(err.contains(expected), "{files:?}: {err}");
+    }
+    for (range, expected) in [
+        ("1..3", "the plan has designs 0..2"),
+        ("1..1", "START < END"),
+    ] {
+        let o = arlequin()
+            .args(["modules", "generate", "--designs", "2", "--out"])
+            .arg(path("y.json"))
+            .args(["--design-range", range])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(expected), "{range}: {err}");
+    }
 
     // A parts file is not a module set, and a module set is not a parts file.
     let o = arlequin()

@@ -2,11 +2,12 @@
 //! K independent designs on its training mission, each re-evaluated on R fresh seeds, the best
 //! kept), and export or import a module set as NEAT 1.2 genome files. Every design is a job of
 //! one store, so an interrupted generation resumes where it stopped. A generation can be split
-//! by behaviour (`--behaviours`, written as a parts file) and the parts merged into the set.
+//! by behaviour (`--behaviours`) or by design (`--design-range`), each piece written as a parts
+//! file, and the parts merged into the set.
 
 use super::CliError;
 use super::options::{engine_parts, mission_spec, store_dir, thread_pool};
-use crate::module_parts::{self, ModuleParts};
+use crate::module_parts::{self, DesignPart, ModuleParts};
 use crate::modules::{Module, ModuleSet, Provenance};
 use crate::pipeline::{self, ModulePlan};
 use crate::store::Store;
@@ -38,8 +39,8 @@ enum ModulesCommand {
     /// Read six NEAT 1.2 genome files (e.g. modules evolved with the reference stack) into a
     /// module set, each evaluated on its training mission for the provenance.
     ImportNeat(ImportArgs),
-    /// Merge the parts files of `generate --behaviours` (one plan, all six behaviours) into a
-    /// module set.
+    /// Merge the parts files of `generate --behaviours` / `--design-range` (one plan, all six
+    /// behaviours, each whole or by all its designs) into a module set.
     Merge {
         /// The parts files.
         #[arg(required = true)]
@@ -106,6 +107,11 @@ struct GenerateArgs {
     /// gives.
     #[arg(long, value_delimiter = ',')]
     behaviours: Vec<String>,
+    /// Run only designs START..END (0-based, END excluded) of each behaviour and write them as
+    /// a parts file of single designs: a behaviour too long for one sitting can be split.
+    /// `modules merge` chooses each module once all its designs are there.
+    #[arg(long, value_name = "START..END", value_parser = parse_design_range)]
+    design_range: Option<std::ops::Range<u32>>,
     /// The module-set file (or parts file, with --behaviours) to write.
     #[arg(long)]
     out: PathBuf,
@@ -161,6 +167,24 @@ fn plan(args: &GenerateArgs) -> Result<ModulePlan, CliError> {
     Ok(plan)
 }
 
+/// `START..END` of `--design-range`: 0-based, END excluded, START < END.
+fn parse_design_range(text: &str) -> Result<std::ops::Range<u32>, String> {
+    let error = || {
+        format!(
+            "\"{text}\": expected START..END, two design indices with START < END, such as 0..5"
+        )
+    };
+    let (a, b) = text.split_once("..").ok_or_else(error)?;
+    let (a, b): (u32, u32) = (
+        a.parse().map_err(|_| error())?,
+        b.parse().map_err(|_| error())?,
+    );
+    if a >= b {
+        return Err(error());
+    }
+    Ok(a..b)
+}
+
 /// The behaviour ids of `--behaviours` (all six when empty), in id order.
 fn behaviour_ids(names: &[String]) -> Result<Vec<usize>, CliError> {
     if names.is_empty() {
@@ -202,12 +226,23 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
     let (dir, temporary) = store_dir(&args.store, "modules");
     let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
     let (runtime, evaluator) = engine_parts(args.threads)?;
-    let total = plan.runs_per_behaviour() * behaviours.len() as u64;
+    if let Some(range) = &args.design_range
+        && range.end > plan.designs
+    {
+        return Err(CliError::usage(format!(
+            "--design-range {}..{}: the plan has designs 0..{} (--designs {})",
+            range.start, range.end, plan.designs, plan.designs
+        )));
+    }
+    let designs = args.design_range.clone().unwrap_or(0..plan.designs);
+    let per_design = plan.runs_per_design() + u64::from(plan.reevaluations);
+    let total = per_design * u64::from(designs.end - designs.start) * behaviours.len() as u64;
     let bar = super::progress::bar(total, super::progress::RUNS, "modules");
     let cancel = AtomicBool::new(false);
-    let outcome = runtime.block_on(pipeline::generate_modules(
+    let outcome = runtime.block_on(pipeline::generate_designs(
         &plan,
         &behaviours,
+        designs.clone(),
         &store,
         &evaluator,
         &cancel,
@@ -226,19 +261,50 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
     if temporary {
         let _ = std::fs::remove_dir_all(&dir);
     }
-    let modules = outcome.map_err(failed)?;
+    let outcomes = outcome.map_err(failed)?;
+    let origin = args.out.display().to_string();
+    if args.design_range.is_some() {
+        for o in &outcomes {
+            println!(
+                "{:<16} design {:>3}  re-evaluation mean {:>12.4}",
+                BEHAVIOUR_NAMES[o.behaviour], o.design, o.reevaluation_mean
+            );
+        }
+        let designs = outcomes.iter().map(DesignPart::of).collect();
+        let parts = ModuleParts::new(plan, Vec::new(), designs, &origin).map_err(failed)?;
+        parts
+            .write(&args.out)
+            .map_err(|e| CliError::usage(e.to_string()))?;
+        println!(
+            "wrote {} (parts file: {} designs; `arlequin modules merge` builds the set)",
+            args.out.display(),
+            outcomes.len()
+        );
+        return Ok(());
+    }
+    let per = plan.designs as usize;
+    let modules: Vec<Module> = behaviours
+        .iter()
+        .enumerate()
+        .map(|(k, &b)| {
+            let designs: Vec<_> = outcomes[k * per..(k + 1) * per]
+                .iter()
+                .map(|o| (o.reevaluation_mean, o.network.clone()))
+                .collect();
+            pipeline::choose_module(&plan, b, &designs)
+        })
+        .collect();
     for m in &modules {
         tracing::info!(behaviour = %m.behaviour, mean = m.provenance.reevaluation_mean, "module chosen");
     }
     print_modules(&modules);
-    let origin = args.out.display().to_string();
     if behaviours.len() == BEHAVIOUR_NAMES.len() {
         let set = ModuleSet::new(modules, &origin).map_err(failed)?;
         set.write(&args.out)
             .map_err(|e| CliError::usage(e.to_string()))?;
         println!("wrote {}", args.out.display());
     } else {
-        let parts = ModuleParts::new(plan, modules, &origin).map_err(failed)?;
+        let parts = ModuleParts::new(plan, modules, Vec::new(), &origin).map_err(failed)?;
         parts
             .write(&args.out)
             .map_err(|e| CliError::usage(e.to_string()))?;
