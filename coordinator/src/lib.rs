@@ -10,12 +10,14 @@
 //! - [`evo`]: EvoStick's evolutionary algorithm (ask/tell).
 //! - [`engine`]: the job engine: optimizer + store + evaluator, with resumption by replay.
 //! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
+//! - [`default_modules`]: the shipped module set Arlequin uses when none is given.
 //! - [`pipeline`]: the Arlequin module-generation pipeline (EvoStick designs, re-evaluations).
 //! - [`summary`]: summary statistics of score samples.
 //! - [`service`]: the gRPC design service (`arlequin serve`): jobs, workers, dispatch.
 //! - [`cli`]: the `arlequin` command line.
 
 pub mod cli;
+pub mod default_modules;
 pub mod engine;
 pub mod evaluator;
 pub mod evo;

@@ -537,9 +537,10 @@ fn bad_connection_flags_are_usage_errors() {
     let (code, _, err) = alone("status --coordinator 127.0.0.1:50051");
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("http://"), "{err}");
-    let (code, _, err) = alone("submit --method arlequin --mission foraging --budget 10");
+    let (code, _, err) =
+        alone("submit --method arlequin --mission foraging --budget 10 --modules no/such.json");
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--modules"), "{err}");
+    assert!(err.contains("no/such.json"), "{err}");
 }
 
 #[test]

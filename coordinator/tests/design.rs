@@ -360,16 +360,6 @@ fn module_generation_writes_a_valid_set_and_resumes_from_its_store() {
         "{best}"
     );
     assert!(v["budget_used"].as_u64().unwrap() <= 1100);
-    let e = bad(&[
-        "design",
-        "--method",
-        "arlequin",
-        "--mission",
-        "foraging",
-        "--budget",
-        "1100",
-    ]);
-    assert!(e.contains("--modules"), "{e}");
 }
 
 #[test]

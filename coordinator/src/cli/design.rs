@@ -23,12 +23,14 @@ use std::time::Instant;
 #[derive(Debug, clap::Args)]
 pub struct DesignArgs {
     /// Design method: chocolate (iterated racing of PFSMs), evostick (neuro-evolution) or
-    /// arlequin (iterated racing of PFSMs whose states run the neural modules of `--modules`).
+    /// arlequin (iterated racing of PFSMs whose states run the neural modules of `--modules`,
+    /// by default the shipped set).
     #[arg(long)]
     method: String,
     #[command(flatten)]
     mission: MissionArgs,
-    /// Arlequin's module-set file (from `arlequin modules generate`).
+    /// Arlequin's module-set file (from `arlequin modules generate`) [default: the shipped set,
+    /// embedded in the binary].
     #[arg(long)]
     modules: Option<PathBuf>,
     /// Simulation budget (runs); AutoMoDe uses 200000.
@@ -74,6 +76,9 @@ struct Report {
     /// The best network's weights (EvoStick), for `eval --network`.
     #[serde(skip_serializing_if = "Option::is_none")]
     best_weights: Option<Vec<f64>>,
+    /// Arlequin's module set: the file given, or the shipped set (absent for other methods).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    modules: Option<String>,
     best_race_mean: f64,
     best_race_runs: u64,
     elites: Vec<Elite>,
@@ -101,21 +106,15 @@ struct Assessment {
 /// Runs the command.
 pub fn run(args: DesignArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
-    let modules = match (&args.modules, args.method.as_str()) {
-        (Some(path), _) => Some(
-            crate::modules::ModuleSet::read(path)
-                .map_err(|e| CliError::usage(e.to_string()))?
-                .modules
-                .iter()
-                .map(|m| m.weights.clone())
-                .collect(),
-        ),
-        (None, "arlequin") => {
-            return Err(CliError::usage(
-                "--method arlequin needs --modules FILE (a module set from `arlequin modules generate`)",
-            ));
-        }
-        (None, _) => None,
+    // Arlequin without --modules runs the shipped module set; other methods take no module set
+    // (methods::job_spec refuses one given to them).
+    let modules = if args.modules.is_some() || args.method == "arlequin" {
+        Some(
+            crate::default_modules::weights_or_default(args.modules.as_deref())
+                .map_err(|e| CliError::usage(e.to_string()))?,
+        )
+    } else {
+        None
     };
     let spec = methods::job_spec(&methods::DesignRequest {
         method: args.method.clone(),
@@ -160,6 +159,12 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
         best_weights: r.elites.first().and_then(|c| match &c.control {
             sim_core::ControlSoftware::Network(n) => Some(n.weights().to_vec()),
             _ => None,
+        }),
+        modules: (spec.method == "arlequin").then(|| {
+            args.modules.as_ref().map_or_else(
+                || format!("{} (shipped)", crate::default_modules::PATH),
+                |p| p.display().to_string(),
+            )
         }),
         best_race_mean: r.mean_scores.first().copied().unwrap_or(f64::NAN),
         best_race_runs: r.runs.first().copied().unwrap_or(0),
@@ -353,6 +358,9 @@ fn print_text(r: &Report) {
         r.reused_from_store
     );
     println!("best: {}", r.best);
+    if let Some(m) = &r.modules {
+        println!("modules: {m}");
+    }
     println!(
         "mean over its {} race runs: {:.4}",
         r.best_race_runs, r.best_race_mean

@@ -28,8 +28,11 @@ pub struct EvalArgs {
     /// --method evostick --json` prints under `best_weights`), or a text file of 50 numbers.
     #[arg(long)]
     network: Option<std::path::PathBuf>,
-    /// An Arlequin module-set file: `--fsm` is then an Arlequin string (no behaviour
-    /// parameters; each state runs the module of its behaviour id).
+    /// `--fsm` is an Arlequin string (no behaviour parameters; each state runs the module of its
+    /// behaviour id) over the shipped module set, or --modules.
+    #[arg(long, requires = "fsm")]
+    arlequin: bool,
+    /// An Arlequin module-set file (implies --arlequin).
     #[arg(long, requires = "fsm")]
     modules: Option<std::path::PathBuf>,
     /// Number of runs; run i uses a seed derived from --seed and i.
@@ -67,6 +70,9 @@ struct Report {
     /// The network's weights, canonical (absent for a PFSM).
     #[serde(skip_serializing_if = "Option::is_none")]
     network: Option<String>,
+    /// The module set of an Arlequin PFSM: the file given, or the shipped set (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    modules: Option<String>,
     seed: u64,
     model: String,
     model_version: u32,
@@ -80,6 +86,7 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
     let control = super::options::control_software(
         args.fsm.as_deref(),
         args.network.as_deref(),
+        args.arlequin,
         args.modules.as_deref(),
     )?;
     let model = super::options::model(&args.model)?;
@@ -136,6 +143,13 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
             ControlSoftware::Network(n) => Some(print_network(n)),
             _ => None,
         },
+        modules: match &control {
+            ControlSoftware::Arlequin { .. } => Some(args.modules.as_ref().map_or_else(
+                || format!("{} (shipped)", crate::default_modules::PATH),
+                |p| p.display().to_string(),
+            )),
+            _ => None,
+        },
         seed: args.seed,
         model: args.model.clone(),
         model_version: MODEL_VERSION,
@@ -166,6 +180,9 @@ fn print_text(r: &Report) {
     );
     if let Some(f) = &r.fsm {
         println!("fsm: {f}");
+    }
+    if let Some(m) = &r.modules {
+        println!("modules: {m}");
     }
     if let Some(n) = &r.network {
         println!("network: {n}");

@@ -7,7 +7,6 @@
 use super::CliError;
 use super::modules::TRAINING_MISSIONS;
 use super::options::{mission_spec, thread_pool};
-use crate::modules::ModuleSet;
 use crate::summary::Summary;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -32,9 +31,9 @@ const CHOCOLATE: [&str; 6] = [
 /// Arguments of `arlequin modules evidence`.
 #[derive(Debug, clap::Args)]
 pub struct EvidenceArgs {
-    /// The module-set file.
+    /// The module-set file [default: the shipped set].
     #[arg(long)]
-    modules: PathBuf,
+    modules: Option<PathBuf>,
     /// Seeds per row.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     seeds: u32,
@@ -66,7 +65,8 @@ struct Row {
 
 /// Runs the command.
 pub fn run(args: EvidenceArgs) -> Result<(), CliError> {
-    let set = ModuleSet::read(&args.modules).map_err(|e| CliError::usage(e.to_string()))?;
+    let set = crate::default_modules::read_or_default(args.modules.as_deref())
+        .map_err(|e| CliError::usage(e.to_string()))?;
     let pool = thread_pool(args.threads)?;
     let mut rows = Vec::new();
     for (b, &id) in TRAINING_MISSIONS.iter().enumerate() {

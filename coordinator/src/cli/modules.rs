@@ -51,9 +51,9 @@ enum ModulesCommand {
     },
     /// Write each module of a set as a NEAT 1.2 genome file (exploration, stop, ...).
     ExportNeat {
-        /// The module-set file.
+        /// The module-set file [default: the shipped set].
         #[arg(long)]
-        modules: PathBuf,
+        modules: Option<PathBuf>,
         /// Directory for the six genome files.
         #[arg(long)]
         dir: PathBuf,
@@ -137,7 +137,8 @@ pub fn run(args: ModulesArgs) -> Result<(), CliError> {
         ModulesCommand::Evidence(e) => super::evidence::run(e),
         ModulesCommand::Merge { parts, out } => merge(&parts, &out),
         ModulesCommand::ExportNeat { modules, dir } => {
-            let set = ModuleSet::read(&modules).map_err(|e| CliError::usage(e.to_string()))?;
+            let set = crate::default_modules::read_or_default(modules.as_deref())
+                .map_err(|e| CliError::usage(e.to_string()))?;
             for p in set
                 .export_neat_all(&dir)
                 .map_err(|e| CliError::usage(e.to_string()))?

@@ -111,27 +111,30 @@ pub fn model(name: &str) -> Result<sim_core::ModelParams, CliError> {
     }
 }
 
-/// The control software of `--fsm TEXT [--modules FILE]` (a Chocolate PFSM, or an Arlequin PFSM
-/// over a module set) or `--network FILE`, validated; shared by `eval` and `render`.
+/// The control software of `--fsm TEXT [--arlequin] [--modules FILE]` (a Chocolate PFSM, or an
+/// Arlequin PFSM over a module set: `--modules`, or the shipped one for `--arlequin` alone) or
+/// `--network FILE`, validated; shared by `eval` and `render`.
 pub fn control_software(
     fsm: Option<&str>,
     network: Option<&std::path::Path>,
+    arlequin: bool,
     modules: Option<&std::path::Path>,
 ) -> Result<sim_core::ControlSoftware, CliError> {
     use sim_core::ControlSoftware;
     use sim_core::controllers::pfsm::{parse_arlequin_config, parse_config};
     let fsm_error =
         |e: sim_core::controllers::pfsm::ConfigError| CliError::usage(format!("--fsm: {e}"));
-    let control = match (fsm, network, modules) {
-        (Some(text), _, Some(path)) => {
-            let set = crate::modules::ModuleSet::read(path)
+    let arlequin = arlequin || modules.is_some();
+    let control = match (fsm, network, arlequin) {
+        (Some(text), _, true) => {
+            let set = crate::default_modules::read_or_default(modules)
                 .map_err(|e| CliError::usage(e.to_string()))?;
             ControlSoftware::Arlequin {
                 fsm: parse_arlequin_config(text).map_err(fsm_error)?,
                 modules: Box::new(std::array::from_fn(|k| set.network(k))),
             }
         }
-        (Some(text), _, None) => ControlSoftware::Fsm(parse_config(text).map_err(fsm_error)?),
+        (Some(text), _, false) => ControlSoftware::Fsm(parse_config(text).map_err(fsm_error)?),
         (None, Some(path), _) => ControlSoftware::Network(read_network(path)?),
         (None, None, _) => return Err(CliError::usage("give --fsm or --network")),
     };

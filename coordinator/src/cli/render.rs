@@ -37,7 +37,10 @@ pub struct RenderArgs {
     /// `best_weights`), or a text file of 50 numbers.
     #[arg(long)]
     network: Option<PathBuf>,
-    /// An Arlequin module-set file: `--fsm` is then an Arlequin string.
+    /// `--fsm` is an Arlequin string over the shipped module set, or --modules.
+    #[arg(long, requires = "fsm")]
+    arlequin: bool,
+    /// An Arlequin module-set file (implies --arlequin).
     #[arg(long, requires = "fsm")]
     modules: Option<PathBuf>,
     /// Seed: the run is run 0 of `arlequin eval --seed S`, so its score is eval's first score.
@@ -175,6 +178,7 @@ fn control_software(args: &RenderArgs) -> Result<ControlSoftware, CliError> {
     super::options::control_software(
         args.fsm.as_deref(),
         args.network.as_deref(),
+        args.arlequin,
         args.modules.as_deref(),
     )
 }

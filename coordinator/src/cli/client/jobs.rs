@@ -11,7 +11,7 @@ use tonic::Code;
 /// Arguments of `arlequin submit`.
 #[derive(Debug, clap::Args)]
 pub struct SubmitArgs {
-    /// Design method: chocolate, evostick or arlequin (which needs --modules); or modules, the
+    /// Design method: chocolate, evostick or arlequin (over --modules); or modules, the
     /// generation of Arlequin's six neural modules (--budget is then per EvoStick design).
     #[arg(long)]
     method: String,
@@ -37,7 +37,8 @@ pub struct SubmitArgs {
     /// Seed of the design.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Arlequin's module-set file (from `arlequin modules generate`); its six networks are sent.
+    /// Arlequin's module-set file (from `arlequin modules generate`); its six networks are sent
+    /// [default: the shipped set].
     #[arg(long, value_name = "FILE")]
     modules: Option<PathBuf>,
     /// Non-elitist racing (irace 1.x behaviour; racing methods only).
@@ -87,21 +88,15 @@ pub struct CancelArgs {
 impl SubmitArgs {
     /// The job spec the flags describe.
     fn spec(&self) -> Result<v1::JobSpec, CliError> {
-        let modules = match &self.modules {
-            Some(path) => crate::modules::ModuleSet::read(path)
+        // Arlequin without --modules sends the shipped module set.
+        let modules = if self.modules.is_some() || self.method == "arlequin" {
+            crate::default_modules::weights_or_default(self.modules.as_deref())
                 .map_err(|e| CliError::usage(e.to_string()))?
-                .modules
-                .iter()
-                .map(|m| v1::Network {
-                    weights: m.weights.clone(),
-                })
-                .collect(),
-            None if self.method == "arlequin" => {
-                return Err(CliError::usage(
-                    "--method arlequin needs --modules FILE (a module set from `arlequin modules generate`)",
-                ));
-            }
-            None => Vec::new(),
+                .into_iter()
+                .map(|weights| v1::Network { weights })
+                .collect()
+        } else {
+            Vec::new()
         };
         let generation = self.method == "modules";
         if generation != self.mission.is_empty() {

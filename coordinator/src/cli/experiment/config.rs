@@ -11,7 +11,7 @@
 //! seed = 1
 //! robots = 20             # optional (default: 20)
 //! duration = 180          # optional, seconds (default: the mission's)
-//! modules = "docs/modules-reduced.json"  # optional; used by method arlequin
+//! modules = "docs/modules-reduced.json"  # optional (default: the shipped set); method arlequin
 //! ```
 
 use crate::cli::CliError;
@@ -21,10 +21,6 @@ use serde::{Deserialize, Serialize};
 use sim_core::missions::DEFAULT_ROBOTS;
 use sim_core::{MISSIONS, MissionId, MissionSpec};
 use std::path::{Path, PathBuf};
-
-/// The module set Arlequin uses when the configuration names none (relative to the current
-/// directory).
-pub const DEFAULT_MODULES: &str = "docs/modules-reduced.json";
 
 /// The configuration as written in the file (unknown keys are refused).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,7 +44,7 @@ pub struct Config {
     /// Run length in seconds (default: the mission's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
-    /// Arlequin's module-set file.
+    /// Arlequin's module-set file (default: the shipped set).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub modules: Option<PathBuf>,
 }
@@ -195,20 +191,10 @@ pub fn validate(config: Config) -> Result<Plan, CliError> {
         });
     }
     let modules = if list.iter().any(|m| m.name == "arlequin") {
-        let path = config
-            .modules
-            .clone()
-            .unwrap_or_else(|| PathBuf::from(DEFAULT_MODULES));
-        let set = crate::modules::ModuleSet::read(&path).map_err(|e| match &config.modules {
-            Some(_) => key_error("modules", e),
-            None => key_error(
-                "modules",
-                format!(
-                    "not given, and the default {DEFAULT_MODULES} (relative to the current directory) cannot be read: {e}; method arlequin needs a module set"
-                ),
-            ),
-        })?;
-        Some(set.modules.iter().map(|m| m.weights.clone()).collect())
+        // A path is relative to the current directory; none means the shipped set.
+        let weights = crate::default_modules::weights_or_default(config.modules.as_deref())
+            .map_err(|e| key_error("modules", e))?;
+        Some(weights)
     } else {
         None
     };

@@ -1,0 +1,53 @@
+//! The module set Arlequin uses when none is given, embedded in the binary so that it works from
+//! any directory and in the container images: for now the reduced-budget set
+//! `docs/modules-reduced.json`, until the paper-protocol set collected in `data/modules/parts/`
+//! is complete.
+
+use crate::modules::{ModuleError, ModuleSet};
+use std::path::Path;
+
+/// Where the embedded set lives in the repository (how errors and reports name it).
+pub const PATH: &str = "docs/modules-reduced.json";
+
+/// The text of [`PATH`], as the repository holds it.
+pub const TEXT: &str = include_str!("../../docs/modules-reduced.json");
+
+/// The shipped module set.
+///
+/// # Panics
+/// Never for a build of this repository: the test `default_set_is_valid` parses [`TEXT`].
+pub fn set() -> ModuleSet {
+    ModuleSet::from_json(TEXT).expect("the shipped module set is valid")
+}
+
+/// The module set of the file at `path`, or the shipped set when no path is given.
+pub fn read_or_default(path: Option<&Path>) -> Result<ModuleSet, ModuleError> {
+    match path {
+        Some(path) => ModuleSet::read(path),
+        None => Ok(set()),
+    }
+}
+
+/// The fifty weights of each module of [`read_or_default`]'s set, in behaviour-id order.
+pub fn weights_or_default(path: Option<&Path>) -> Result<Vec<Vec<f64>>, ModuleError> {
+    Ok(read_or_default(path)?
+        .modules
+        .into_iter()
+        .map(|m| m.weights)
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_set_is_valid() {
+        let set = set();
+        assert_eq!(set.modules.len(), crate::modules::N_MODULES);
+        // The embedded text is the file itself, so `--modules <PATH>` and no `--modules` design
+        // the same.
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(PATH);
+        assert_eq!(ModuleSet::read(file).unwrap(), set);
+    }
+}
