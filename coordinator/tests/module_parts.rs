@@ -84,6 +84,23 @@ fn merged_parts_equal_the_whole_generation_and_bad_parts_are_refused() {
         "merged parts are the whole generation's module set, byte for byte"
     );
 
+    // The evidence of a parts file is the merged set's evidence, for its behaviours.
+    let evidence = |flag: &str, file: &str| {
+        let o = arlequin()
+            .args(["modules", "evidence", "--seeds", "2", "--duration", "2"])
+            .args(["--robots", "3", "--json", flag])
+            .arg(path(file))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let whole_rows = evidence("--modules", "whole.json");
+    let part_rows = evidence("--parts", "a.json");
+    assert_eq!(part_rows.as_array().unwrap().len(), 2);
+    assert_eq!(part_rows[0], whole_rows[1], "stop");
+    assert_eq!(part_rows[1], whole_rows[5], "repulsion");
+
     // Split by design too: the four behaviours of b.json, design 0 then design 1.
     let four = Some("exploration,phototaxis,anti-phototaxis,attraction");
     generate_with(&path("d0.json"), "7", four, &["--design-range", "0..1"]);

@@ -34,6 +34,10 @@ pub struct EvidenceArgs {
     /// The module-set file [default: the shipped set].
     #[arg(long)]
     modules: Option<PathBuf>,
+    /// A parts file of `modules generate --behaviours` instead: rows for its whole modules only,
+    /// the same rows the merged set gives.
+    #[arg(long, conflicts_with = "modules")]
+    parts: Option<PathBuf>,
     /// Seeds per row.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     seeds: u32,
@@ -65,11 +69,42 @@ struct Row {
 
 /// Runs the command.
 pub fn run(args: EvidenceArgs) -> Result<(), CliError> {
-    let set = crate::default_modules::read_or_default(args.modules.as_deref())
-        .map_err(|e| CliError::usage(e.to_string()))?;
+    let usage = |e: crate::modules::ModuleError| CliError::usage(e.to_string());
+    // (behaviour id, module) of each row.
+    let modules: Vec<(usize, Network)> = match &args.parts {
+        Some(path) => {
+            let parts = crate::module_parts::ModuleParts::read(path).map_err(usage)?;
+            if parts.modules.is_empty() {
+                return Err(CliError::usage(format!(
+                    "--parts {}: holds single designs only, no module; merge the designs first",
+                    path.display()
+                )));
+            }
+            parts
+                .modules
+                .iter()
+                .map(|m| {
+                    let id = BEHAVIOUR_NAMES
+                        .iter()
+                        .position(|b| *b == m.behaviour)
+                        .expect("validated parts hold known behaviours");
+                    let network = Network::from_slice(&m.weights).expect("validated weights");
+                    (id, network)
+                })
+                .collect()
+        }
+        None => {
+            let set =
+                crate::default_modules::read_or_default(args.modules.as_deref()).map_err(usage)?;
+            (0..BEHAVIOUR_NAMES.len())
+                .map(|b| (b, set.network(b)))
+                .collect()
+        }
+    };
     let pool = thread_pool(args.threads)?;
     let mut rows = Vec::new();
-    for (b, &id) in TRAINING_MISSIONS.iter().enumerate() {
+    for (b, network) in modules {
+        let id = TRAINING_MISSIONS[b];
         let duration = args
             .duration
             .unwrap_or_else(|| f64::from(id.default_duration_s()));
@@ -79,7 +114,7 @@ pub fn run(args: EvidenceArgs) -> Result<(), CliError> {
             .collect();
         let chocolate =
             ControlSoftware::Fsm(parse_config(CHOCOLATE[b]).expect("valid built-in PFSM"));
-        let module = ControlSoftware::Network(set.network(b));
+        let module = ControlSoftware::Network(network);
         let random = |i: usize| {
             let mut rng = Rng::stream(args.seed, Stream::Model, 0xBAD0 + (b * 100_000 + i) as u64);
             let w: [f64; 50] = std::array::from_fn(|_| rng.uniform_range(-5.0, 5.0));
