@@ -182,16 +182,36 @@ pub async fn generate_modules<E: Evaluator>(
     let all = 0..plan.designs;
     let outcomes =
         generate_designs(plan, behaviours, all, store, evaluator, cancel, on_progress).await?;
-    let mut modules = Vec::with_capacity(behaviours.len());
-    for (k, &b) in behaviours.iter().enumerate() {
-        let per = plan.designs as usize;
-        let designs: Vec<(f64, Network)> = outcomes[k * per..(k + 1) * per]
-            .iter()
-            .map(|o| (o.reevaluation_mean, o.network.clone()))
-            .collect();
-        modules.push(choose_module(plan, b, &designs));
-    }
-    Ok(modules)
+    Ok(modules_of(plan, behaviours, &outcomes))
+}
+
+/// The module of each of `behaviours` from `outcomes`, all the plan's designs of each behaviour
+/// in the order [`generate_designs`] returns them.
+///
+/// # Panics
+/// If `outcomes` does not hold `plan.designs` designs per behaviour.
+pub fn modules_of(
+    plan: &ModulePlan,
+    behaviours: &[usize],
+    outcomes: &[DesignOutcome],
+) -> Vec<Module> {
+    let per = plan.designs as usize;
+    assert_eq!(
+        outcomes.len(),
+        per * behaviours.len(),
+        "every design of every behaviour"
+    );
+    behaviours
+        .iter()
+        .zip(outcomes.chunks(per))
+        .map(|(&b, chunk)| {
+            let designs: Vec<(f64, Network)> = chunk
+                .iter()
+                .map(|o| (o.reevaluation_mean, o.network.clone()))
+                .collect();
+            choose_module(plan, b, &designs)
+        })
+        .collect()
 }
 
 /// One finished design of the pipeline: the network EvoStick chose and its re-evaluation mean.

@@ -128,14 +128,7 @@ fn evidence_and_export_default_to_the_shipped_set() {
     };
     export(&a, false);
     export(&b, true);
-    for name in [
-        "exploration",
-        "stop",
-        "phototaxis",
-        "antiphototaxis",
-        "attraction",
-        "repulsion",
-    ] {
+    for name in coordinator::modules::NEAT_FILE_NAMES {
         assert_eq!(
             std::fs::read(a.join(name)).unwrap(),
             std::fs::read(b.join(name)).unwrap(),

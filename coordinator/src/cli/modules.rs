@@ -283,18 +283,7 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
         );
         return Ok(());
     }
-    let per = plan.designs as usize;
-    let modules: Vec<Module> = behaviours
-        .iter()
-        .enumerate()
-        .map(|(k, &b)| {
-            let designs: Vec<_> = outcomes[k * per..(k + 1) * per]
-                .iter()
-                .map(|o| (o.reevaluation_mean, o.network.clone()))
-                .collect();
-            pipeline::choose_module(&plan, b, &designs)
-        })
-        .collect();
+    let modules = pipeline::modules_of(&plan, &behaviours, &outcomes);
     for m in &modules {
         tracing::info!(behaviour = %m.behaviour, mean = m.provenance.reevaluation_mean, "module chosen");
     }
