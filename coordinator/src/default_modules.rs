@@ -1,16 +1,16 @@
 //! The module set Arlequin uses when none is given, embedded in the binary so that it works from
-//! any directory and in the container images: for now the reduced-budget set
-//! `docs/modules-reduced.json`, until the paper-protocol set collected in `data/modules/parts/`
-//! is complete.
+//! any directory and in the container images: `data/modules/paper-seed1.json`, the set of the
+//! paper's protocol (master seed 1, 10 EvoStick designs of 20 000 runs per behaviour), merged from
+//! the parts in `data/modules/parts/`.
 
 use crate::modules::{ModuleError, ModuleSet};
 use std::path::Path;
 
 /// Where the embedded set lives in the repository (how errors and reports name it).
-pub const PATH: &str = "docs/modules-reduced.json";
+pub const PATH: &str = "data/modules/paper-seed1.json";
 
 /// The text of [`PATH`], as the repository holds it.
-pub const TEXT: &str = include_str!("../../docs/modules-reduced.json");
+pub const TEXT: &str = include_str!("../../data/modules/paper-seed1.json");
 
 /// The shipped module set.
 ///

@@ -1,8 +1,10 @@
 //! The parts of the paper-protocol module set in `data/modules/parts/`: each a valid parts file of
-//! the paper's plan (master seed 1), no behaviour or design twice, and, once all six behaviours
-//! are there, a merge that succeeds.
+//! the paper's plan (master seed 1), no behaviour or design twice, all six behaviours there, and
+//! their merge exactly the shipped set `data/modules/paper-seed1.json`, Arlequin's default.
 
+use coordinator::default_modules;
 use coordinator::module_parts::{ModuleParts, merge};
+use coordinator::modules::ModuleSet;
 use coordinator::pipeline::ModulePlan;
 
 /// The plan of `arlequin modules generate --seed 1` with every default.
@@ -29,9 +31,14 @@ fn shipped_parts_are_of_the_paper_plan_and_merge() {
     }
     parts.sort_by(|a, b| a.0.cmp(&b.0));
     assert!(!parts.is_empty(), "no parts in {}", dir.display());
-    match merge(&parts) {
-        Ok(set) => assert_eq!(set.modules.len(), 6),
-        // Incomplete is fine while the set is being generated; overlaps are not.
-        Err(e) => assert!(e.to_string().contains("no part holds"), "{e}"),
-    }
+    let merged = merge(&parts).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(merged.modules.len(), 6);
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let shipped = ModuleSet::read(root.join("data/modules/paper-seed1.json")).unwrap();
+    assert_eq!(
+        merged, shipped,
+        "data/modules/paper-seed1.json is not the merge of the parts"
+    );
+    assert_eq!(default_modules::PATH, "data/modules/paper-seed1.json");
+    assert_eq!(default_modules::set(), shipped);
 }
