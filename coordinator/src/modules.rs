@@ -82,6 +82,10 @@ pub struct Provenance {
     pub reevaluation_mean: f64,
     /// The mission (objective) the module was designed on, by its command-line name.
     pub mission: String,
+    /// The simulation model version the designs ran on. Absent in sets written before model
+    /// version 2, whose modules are of model 1.
+    #[serde(default = "crate::pipeline::model_version_before_the_field")]
+    pub model_version: u32,
 }
 
 /// Why a module set cannot be read, written, exported or imported. Every message names the file
@@ -252,6 +256,18 @@ impl ModuleSet {
         let set: ModuleSet = serde_json::from_str(text).map_err(json)?;
         set.validate(file)?;
         Ok(set)
+    }
+
+    /// The distinct simulation model versions its modules were trained under, ascending.
+    pub fn model_versions(&self) -> Vec<u32> {
+        let mut v: Vec<u32> = self
+            .modules
+            .iter()
+            .map(|m| m.provenance.model_version)
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
     }
 
     /// Checks the set: format and version; exactly six modules, module `k` holding behaviour `k`;

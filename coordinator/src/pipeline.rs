@@ -45,6 +45,16 @@ pub struct ModulePlan {
     pub robots: u32,
     /// Run length of the training missions in control steps.
     pub ticks: u32,
+    /// The simulation model the designs run on ([`sim_core::MODEL_VERSION`] of the build that
+    /// made them). Absent in files written before model version 2, whose modules are of model 1
+    /// ([`model_version_before_the_field`]). Parts of different models never merge.
+    #[serde(default = "model_version_before_the_field")]
+    pub model_version: u32,
+}
+
+/// The model version of plans and provenances written before the field existed: 1.
+pub fn model_version_before_the_field() -> u32 {
+    1
 }
 
 impl ModulePlan {
@@ -335,6 +345,7 @@ pub fn choose_module(plan: &ModulePlan, behaviour: usize, designs: &[(f64, Netwo
         design_scores: designs.iter().map(|(mean, _)| *mean).collect(),
         reevaluation_mean: designs[best].0,
         mission: TRAINING_MISSIONS[behaviour].name().to_owned(),
+        model_version: plan.model_version,
     };
     Module::new(behaviour, &designs[best].1, provenance)
 }

@@ -335,6 +335,7 @@ fn module_file(dir: &std::path::Path) -> (String, Vec<Vec<f64>>) {
         design_scores: vec![1.0],
         reevaluation_mean: 1.0,
         mission: "exploration".into(),
+        model_version: sim_core::MODEL_VERSION,
     };
     let modules = (weights.iter().enumerate())
         .map(|(k, w)| Module::new(k, &Network::from_slice(w).unwrap(), provenance.clone()))

@@ -25,6 +25,7 @@ fn provenance(k: usize) -> Provenance {
             "repulsion",
         ][k]
             .to_owned(),
+        model_version: sim_core::MODEL_VERSION,
     }
 }
 

@@ -216,6 +216,7 @@ fn an_arlequin_fsm_renders_with_its_modules_and_matches_eval() {
                 design_scores: vec![0.0],
                 reevaluation_mean: 0.0,
                 mission: "stop".to_owned(),
+                model_version: sim_core::MODEL_VERSION,
             };
             Module::new(k, &Network::new(w).unwrap(), provenance)
         })

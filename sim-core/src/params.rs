@@ -4,7 +4,11 @@ use serde::{Deserialize, Serialize};
 
 /// Version of the simulation model. Bump it whenever a change to sim-core can change any score,
 /// so that stored evaluations made by an older model are never reused.
-pub const MODEL_VERSION: u32 = 1;
+///
+/// History: 1, the first release; 2, the neural controllers' gray ground inputs are real e-puck
+/// readings drawn from the reference's tables (`controllers::neural::gray`) instead of a uniform
+/// band around GRAY50 (neural scores change; Chocolate's do not).
+pub const MODEL_VERSION: u32 = 2;
 
 /// Control steps per simulated second (every AutoMoDe scenario uses 10).
 pub const TICKS_PER_SECOND: u32 = 10;

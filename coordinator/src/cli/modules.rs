@@ -163,6 +163,7 @@ fn plan(args: &GenerateArgs) -> Result<ModulePlan, CliError> {
         seed: args.seed,
         robots: mission.robots,
         ticks: mission.ticks,
+        model_version: sim_core::MODEL_VERSION,
     };
     plan.validate().map_err(CliError::usage)?;
     Ok(plan)
@@ -350,6 +351,7 @@ fn import(args: ImportArgs) -> Result<(), CliError> {
         design_scores: Vec::new(),
         reevaluation_mean: 0.0,
         mission: TRAINING_MISSIONS[b].name().to_owned(),
+        model_version: sim_core::MODEL_VERSION,
     };
     let mut set = ModuleSet::import_neat(&args.dir, std::array::from_fn(placeholder))
         .map_err(|e| CliError::usage(e.to_string()))?;

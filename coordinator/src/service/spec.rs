@@ -172,6 +172,7 @@ fn module_spec_from_wire(spec: &v1::JobSpec, limits: &Limits) -> Result<JobSpec,
         seed: spec.seed,
         robots,
         ticks,
+        model_version: sim_core::MODEL_VERSION,
     };
     if plan.total_runs() > limits.max_budget {
         return Err(Status::resource_exhausted(format!(

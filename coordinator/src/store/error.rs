@@ -32,6 +32,20 @@ pub enum StoreError {
         /// The version this build reads.
         expected: u32,
     },
+    /// The store's jobs were designed with another simulation model.
+    #[error(
+        "store {} holds designs made with simulation model version {found}, but this build of \
+         arlequin simulates model version {expected}; its designs would not be this model's: use \
+         another directory (or the arlequin that made them)", path.display()
+    )]
+    ModelVersion {
+        /// The store directory.
+        path: PathBuf,
+        /// The model version of the store's jobs.
+        found: u32,
+        /// The model version of this build.
+        expected: u32,
+    },
     /// The format record is missing from a non-empty store, or unreadable.
     #[error("store {} has no readable format record ({detail}); refusing to use it", path.display())]
     BadFormat {

@@ -22,10 +22,12 @@
 
 mod error;
 pub mod keys;
+mod model;
 pub mod records;
 
 pub use error::StoreError;
 pub use keys::StoredKey;
+pub use model::META_MODEL_KEY;
 
 #[cfg(test)]
 mod tests;
@@ -158,6 +160,8 @@ impl Store {
             _lock: lock,
         };
         store.check_format(&meta)?;
+        model::check_model_version(&store.path, &meta, &store.jobs)?;
+        store.flush()?;
         Ok(store)
     }
 

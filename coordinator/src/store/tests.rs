@@ -74,6 +74,48 @@ fn a_store_of_another_format_version_is_refused() {
 }
 
 #[test]
+fn a_store_of_another_model_version_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    store.create_job(&spec()).unwrap();
+    drop(store);
+    // This build's own store reopens.
+    drop(Store::open(dir.path()).unwrap());
+    let set_model = |value: Option<&[u8]>| {
+        let db = reopen_raw(dir.path());
+        let meta = db.open_tree("meta").unwrap();
+        match value {
+            Some(v) => meta.insert(super::META_MODEL_KEY, v).map(|_| ()),
+            None => meta.remove(super::META_MODEL_KEY).map(|_| ()),
+        }
+        .unwrap();
+        db.flush().unwrap();
+    };
+    // A store that predates the key and holds jobs was made by model 1.
+    set_model(None);
+    let found_before_key = Store::open(dir.path()).map(drop);
+    if sim_core::MODEL_VERSION == 1 {
+        assert!(found_before_key.is_ok());
+    } else {
+        let err = found_before_key.unwrap_err();
+        assert!(
+            matches!(err, StoreError::ModelVersion { found: 1, .. }),
+            "{err}"
+        );
+        assert!(err.to_string().contains("model version 1"), "{err}");
+    }
+    set_model(Some(b"999"));
+    let err = Store::open(dir.path()).unwrap_err();
+    assert!(
+        matches!(err, StoreError::ModelVersion { found: 999, .. }),
+        "{err}"
+    );
+    set_model(Some(b"two"));
+    let err = Store::open(dir.path()).unwrap_err();
+    assert!(matches!(err, StoreError::BadFormat { .. }), "{err}");
+}
+
+#[test]
 fn a_record_of_another_version_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let job = Store::open(dir.path())

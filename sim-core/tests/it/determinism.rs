@@ -138,7 +138,8 @@ fn golden_scores_are_unchanged() {
     // Exact score bits of three fixed keys under the design model. A change to any of these
     // values is a change of the simulation model: it requires bumping `sim_core::MODEL_VERSION`
     // (so that stored evaluations are not reused) and then updating these constants. Recorded
-    // with MODEL_VERSION 1 as first released (no store held evaluations of earlier drafts).
+    // with MODEL_VERSION 1 as first released (no store held evaluations of earlier drafts); kept
+    // by version 2, which changed only the neural controllers.
     let golden: [(EvalKey, u64); 3] = [
         (
             key(MissionId::AggregationXor, ATTRACTION, 60, 42),
@@ -160,7 +161,7 @@ fn golden_scores_are_unchanged() {
         ),
     ];
     assert_eq!(
-        MODEL_VERSION, 1,
+        MODEL_VERSION, 2,
         "update the golden values with the model version"
     );
     let actual: Vec<String> = golden

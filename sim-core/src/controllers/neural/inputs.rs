@@ -7,7 +7,7 @@
 //! |---|---|
 //! | 0-7 | the 8 raw proximity readings, unchanged |
 //! | 8-15 | the 8 raw light readings, unchanged |
-//! | 16-18 | ground (left, centre, right): the 5-step 11-of-15 majority gives 0 (black), 0.5 (gray) or 1 (white) for all three; black stays 0, white stays 1, gray is replaced by a random gray value per sensor (see [`gray_value`]) |
+//! | 16-18 | ground (left, centre, right): the 5-step 11-of-15 majority gives 0 (black), 0.5 (gray) or 1 (white) for all three; black stays 0, white stays 1, gray is replaced, per sensor, by a reading of a real e-pucks' table drawn at random (see [`super::gray`]) |
 //! | 19 | [`neighbour_input`]`(n) = 1 - 2 / (1 + e^n)`, n = distinct neighbours heard this step |
 //! | 20-23 | `max(0, v . u_k)` for unit vectors u_k at 45, 135, 225, 315 degrees, v = [`rab_vector`] |
 //! | 24 | bias = 1 |
@@ -27,11 +27,11 @@ use std::f64::consts::FRAC_1_SQRT_2;
 
 use glam::DVec2;
 
+use super::gray;
 use super::network::N_INPUTS;
 use crate::controllers::pfsm::rm12::{GroundHistory, RabBuffer};
 use crate::rng::Rng;
 use crate::robot_api::Percept;
-use crate::sensors::ground::grey;
 
 /// First index of the 8 proximity inputs.
 pub const PROXIMITY: usize = 0;
@@ -45,13 +45,6 @@ pub const NEIGHBOURS: usize = 19;
 pub const RAB: usize = 20;
 /// Index of the bias input (always 1).
 pub const BIAS: usize = 24;
-
-/// The reference's post-majority mapping: a ground value at most this is black (input 0).
-pub const GROUND_INPUT_BLACK: f64 = 0.1;
-/// The reference's post-majority mapping: a ground value at least this is white (input 1).
-pub const GROUND_INPUT_WHITE: f64 = 0.95;
-/// Half-width of the band gray ground inputs are drawn from, around [`grey::GRAY50`].
-pub const GRAY_HALF_WIDTH: f64 = 0.05;
 
 /// Unit vectors of the four RAB projections: 45, 135, 225 and 315 degrees (robot frame).
 pub const RAB_DIRECTIONS: [DVec2; 4] = [
@@ -84,23 +77,6 @@ pub fn rab_vector(a: DVec2) -> DVec2 {
 #[inline]
 pub fn rab_projections(v: DVec2) -> [f64; 4] {
     RAB_DIRECTIONS.map(|u| v.dot(u).max(0.0))
-}
-
-/// A gray ground input, drawn from the robot's generator.
-///
-/// **Documented deviation.** The reference replaces a gray ground value by a random sample from
-/// tables of 4205 gray readings of real e-pucks (one table per sensor, hard-coded in the
-/// controller; means about 0.41 / 0.34 / 0.42, s.d. 0.18 / 0.12 / 0.18). Those tables are not
-/// available to us. Instead the value is drawn uniformly from the band that the simulated ground
-/// sensor itself produces on the GRAY50 floor: `0.498 +- 0.05`, i.e. [`grey::GRAY50`] ±
-/// [`GRAY_HALF_WIDTH`] (one `uniform_range` draw per call). The band does not follow the
-/// simulation model's ground-noise parameter: a controller cannot see the model.
-#[inline]
-pub fn gray_value(rng: &mut Rng) -> f64 {
-    rng.uniform_range(
-        grey::GRAY50 - GRAY_HALF_WIDTH,
-        grey::GRAY50 + GRAY_HALF_WIDTH,
-    )
 }
 
 /// The RM1.1 state behind the inputs: the ground history, the RAB message buffer and this step's
@@ -188,20 +164,14 @@ impl Rm11 {
     }
 
     /// The 25 network inputs (table in the module doc). Draws from `rng` only when the ground is
-    /// gray: three [`gray_value`] draws, left, centre, right.
+    /// gray: three [`gray::ground_input`] draws (real gray readings), left, centre, right.
     pub fn inputs(&self, rng: &mut Rng) -> [f64; N_INPUTS] {
         let mut x = [0.0; N_INPUTS];
         x[PROXIMITY..PROXIMITY + 8].copy_from_slice(&self.proximity);
         x[LIGHT..LIGHT + 8].copy_from_slice(&self.light);
         let g = self.ground_majority();
-        for v in &mut x[GROUND..GROUND + 3] {
-            *v = if g <= GROUND_INPUT_BLACK {
-                0.0
-            } else if g >= GROUND_INPUT_WHITE {
-                1.0
-            } else {
-                gray_value(rng)
-            };
+        for (sensor, v) in x[GROUND..GROUND + 3].iter_mut().enumerate() {
+            *v = gray::ground_input(g, sensor, rng);
         }
         x[NEIGHBOURS] = neighbour_input(self.neighbours);
         x[RAB..RAB + 4].copy_from_slice(&rab_projections(self.rab_vector()));
@@ -251,20 +221,17 @@ mod tests {
         let mut m = Rm11::new();
         let mut r = rng();
         let mut draws = Vec::new();
-        // The first 3 steps are gray whatever the floor: a value from the gray band, per sensor.
+        // The first 3 steps are gray whatever the floor: a table reading, per sensor.
         for _ in 0..3 {
             m.observe(&percept(&[], [1.0; 3]));
             assert_eq!(m.ground_majority(), 0.5);
             let x = m.inputs(&mut r);
-            for v in &x[GROUND..GROUND + 3] {
-                assert!(
-                    (grey::GRAY50 - 0.05..grey::GRAY50 + 0.05).contains(v),
-                    "{v}"
-                );
+            for (sensor, v) in x[GROUND..GROUND + 3].iter().enumerate() {
+                assert!(gray::gray_tables()[sensor].contains(v), "{v}");
                 draws.push(*v);
             }
         }
-        assert!(draws.windows(2).all(|w| w[0] != w[1]), "fresh draws");
+        assert!(draws.iter().any(|v| *v != draws[0]), "fresh draws");
         m.observe(&percept(&[], [1.0; 3])); // 12 white samples
         assert_eq!(&m.inputs(&mut r)[GROUND..GROUND + 3], &[1.0; 3]);
         // Black needs 11 of the last 15 samples.
@@ -280,6 +247,37 @@ mod tests {
         m.reset();
         m.observe(&percept(&[], [0.0; 3]));
         assert_eq!(m.ground_majority(), 0.5);
+    }
+
+    #[test]
+    fn gray_floor_inputs_have_the_tables_statistics() {
+        // A robot on GRAY50 (readings near 0.5): every step's three ground inputs are real gray
+        // readings; over 100 000 steps their mean and s.d. per sensor match the table's.
+        let mut m = Rm11::new();
+        let mut r = rng();
+        let steps = 100_000;
+        let mut sums = [[0.0f64; 2]; 3];
+        for i in 0..steps {
+            let wobble = 0.01 * ((i % 7) as f64 - 3.0);
+            m.observe(&percept(&[], [0.5 + wobble; 3]));
+            let x = m.inputs(&mut r);
+            for (s, v) in x[GROUND..GROUND + 3].iter().enumerate() {
+                sums[s][0] += v;
+                sums[s][1] += v * v;
+            }
+        }
+        for (s, [sum, sq]) in sums.iter().enumerate() {
+            let n = steps as f64;
+            let (mean, sd) = (sum / n, (sq / n - (sum / n).powi(2)).sqrt());
+            let t = &gray::gray_tables()[s];
+            let tm = t.iter().sum::<f64>() / t.len() as f64;
+            let tsd = (t.iter().map(|v| (v - tm).powi(2)).sum::<f64>() / t.len() as f64).sqrt();
+            assert!(
+                (mean - tm).abs() < 4.0 * tsd / n.sqrt(),
+                "sensor {s}: {mean} vs {tm}"
+            );
+            assert!((sd - tsd).abs() < 0.003, "sensor {s}: sd {sd} vs {tsd}");
+        }
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! run as a [`Controller`] by [`NeuralController`]. The same controller is an Arlequin NN module:
 //! the Arlequin FSM calls [`NeuralController::enter`] when it enters the module's state.
 
+pub mod gray;
 pub mod inputs;
 pub mod neat;
 pub mod network;
