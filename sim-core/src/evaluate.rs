@@ -5,6 +5,7 @@ use crate::controllers::arlequin::{ArlequinFsm, Modules};
 use crate::controllers::neural::{Network, NeuralController};
 use crate::controllers::pfsm::{FsmSpec, Pfsm};
 use crate::missions::{MissionKind, MissionSpec};
+use crate::observe::Observer;
 use crate::params::{MODEL_VERSION, ModelParams};
 use crate::pseudo_reality::Distorted;
 use crate::simulation::{Diagnostics, Simulation};
@@ -75,6 +76,14 @@ pub enum EvalError {
 
 /// Runs the simulation described by `key` to its end.
 pub fn evaluate(key: &EvalKey) -> Result<Evaluation, EvalError> {
+    evaluate_with(key, &mut ())
+}
+
+/// [`evaluate`] with an observer (see [`crate::observe`]); the one set-up of every run.
+pub(crate) fn evaluate_with<O: Observer>(
+    key: &EvalKey,
+    observer: &mut O,
+) -> Result<Evaluation, EvalError> {
     key.mission.validate().map_err(EvalError::Mission)?;
     key.model.validate().map_err(EvalError::Model)?;
     let n = key.mission.robots as usize;
@@ -84,18 +93,24 @@ pub fn evaluate(key: &EvalKey) -> Result<Evaluation, EvalError> {
         ControlSoftware::Fsm(spec) => {
             crate::controllers::pfsm::config::validate(spec)
                 .map_err(|e| EvalError::Control(e.to_string()))?;
-            run(mission, vec![Pfsm::new(spec); n], key)?
+            run(mission, vec![Pfsm::new(spec); n], key, observer)?
         }
         ControlSoftware::Arlequin { fsm, modules } => {
             crate::controllers::pfsm::config::validate(fsm)
                 .map_err(|e| EvalError::Control(e.to_string()))?;
             let modules = std::sync::Arc::new((**modules).clone());
-            run(mission, vec![ArlequinFsm::new(fsm, modules); n], key)?
+            run(
+                mission,
+                vec![ArlequinFsm::new(fsm, modules); n],
+                key,
+                observer,
+            )?
         }
         ControlSoftware::Network(network) => run(
             mission,
             vec![NeuralController::new(network.clone()); n],
             key,
+            observer,
         )?,
     };
     Ok(Evaluation {
@@ -108,25 +123,38 @@ pub fn evaluate(key: &EvalKey) -> Result<Evaluation, EvalError> {
 
 /// Runs one simulation of `controllers`, each seen through its robot's pseudo-reality
 /// distortion when the model has one.
-fn run<C: Controller>(
+fn run<C: Controller, O: Observer>(
     mission: MissionKind,
     controllers: Vec<C>,
     key: &EvalKey,
+    observer: &mut O,
 ) -> Result<(f64, Diagnostics), EvalError> {
     let d = key.model.distortion;
     if d.is_none() {
-        let mut sim = Simulation::new(mission, controllers, key.model, key.seed)
+        let sim = Simulation::new(mission, controllers, key.model, key.seed)
             .map_err(EvalError::Placement)?;
-        sim.run(key.mission.ticks);
-        return Ok((sim.score(), sim.diagnostics()));
+        return Ok(run_to_end(sim, key.mission.ticks, observer));
     }
     let wrapped = controllers
         .into_iter()
         .enumerate()
         .map(|(i, c)| Distorted::new(c, &d, key.seed, i as u64))
         .collect();
-    let mut sim =
+    let sim =
         Simulation::new(mission, wrapped, key.model, key.seed).map_err(EvalError::Placement)?;
-    sim.run(key.mission.ticks);
-    Ok((sim.score(), sim.diagnostics()))
+    Ok(run_to_end(sim, key.mission.ticks, observer))
+}
+
+/// The steps of a run, each shown to `observer`.
+fn run_to_end<C: Controller, O: Observer>(
+    mut sim: Simulation<MissionKind, C>,
+    ticks: u32,
+    observer: &mut O,
+) -> (f64, Diagnostics) {
+    observer.observe(0, &sim);
+    for step in 1..=ticks {
+        sim.step();
+        observer.observe(step, &sim);
+    }
+    (sim.score(), sim.diagnostics())
 }

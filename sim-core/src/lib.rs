@@ -22,6 +22,7 @@ pub mod controllers;
 pub mod evaluate;
 pub mod geometry;
 pub mod missions;
+pub mod observe;
 pub mod params;
 pub mod physics;
 pub mod pseudo_reality;
@@ -34,5 +35,6 @@ pub mod world;
 
 pub use evaluate::{ControlSoftware, EvalError, EvalKey, Evaluation, evaluate};
 pub use missions::{MISSIONS, Mission, MissionId, MissionKind, MissionSpec};
+pub use observe::{Observer, RunView, evaluate_observed};
 pub use params::{MODEL_VERSION, ModelParams};
 pub use simulation::Simulation;

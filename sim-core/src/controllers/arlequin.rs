@@ -10,8 +10,8 @@
 use super::Controller;
 use super::neural::{Network, Rm11};
 use super::pfsm::FsmSpec;
-use super::pfsm::conditions::Condition;
 use super::pfsm::rm12::Rm12;
+use super::pfsm::transitions::{Transition, TransitionRunner};
 use crate::rng::Rng;
 use crate::robot_api::{Actuation, Percept};
 use std::sync::Arc;
@@ -19,21 +19,13 @@ use std::sync::Arc;
 /// The six modules, indexed by behaviour id.
 pub type Modules = [Network; 6];
 
-#[derive(Debug, Clone, PartialEq)]
-struct Transition {
-    target: usize,
-    condition: Condition,
-}
-
 /// A running Arlequin PFSM for one robot.
 #[derive(Debug, Clone)]
 pub struct ArlequinFsm {
     /// Module id and transitions of each state.
     states: Vec<(usize, Vec<Transition>)>,
     modules: Arc<Modules>,
-    current: usize,
-    entering: bool,
-    active: Vec<Transition>,
+    runner: TransitionRunner,
     inputs: Rm11,
     conditions: Rm12,
 }
@@ -49,20 +41,16 @@ impl ArlequinFsm {
                 let transitions = s
                     .transitions
                     .iter()
-                    .map(|t| Transition {
-                        target: t.target,
-                        condition: Condition::from_spec(&t.condition),
-                    })
+                    .map(|t| Transition::from_spec(t, spec.states.len()))
                     .collect();
                 (usize::from(s.behaviour.id()), transitions)
             })
-            .collect();
+            .collect::<Vec<(usize, Vec<Transition>)>>();
+        let most = states.iter().map(|s| s.1.len()).max().unwrap_or(0);
         ArlequinFsm {
             states,
             modules,
-            current: 0,
-            entering: true,
-            active: Vec::new(),
+            runner: TransitionRunner::new(most),
             inputs: Rm11::new(),
             conditions: Rm12::new(),
         }
@@ -71,41 +59,28 @@ impl ArlequinFsm {
 
 impl Controller for ArlequinFsm {
     fn reset(&mut self) {
-        self.current = 0;
-        self.entering = true;
-        self.active.clear();
+        self.runner.reset();
         self.inputs.reset();
         self.conditions.reset();
     }
 
     /// Reference models updated, then one FSM step: on entry the model is reset (message buffer
-    /// cleared); the module acts; conditions are checked as in Chocolate (none on the entry step,
-    /// then in a random order, the first success fires).
+    /// cleared); the module acts; then the transition rule of Chocolate
+    /// ([`super::pfsm::transitions`]).
     fn step(&mut self, percept: &Percept<'_>, rng: &mut Rng) -> Actuation {
         self.inputs.observe(percept);
         self.conditions.update(percept);
-        let (module, transitions) = &self.states[self.current];
-        if self.entering {
+        let (module, transitions) = &self.states[self.runner.current()];
+        if self.runner.is_entering() {
             self.inputs.clear_messages();
         }
         let wheels = self.modules[*module].wheels(&self.inputs.inputs(rng));
-        if self.entering {
-            self.active.clear();
-            self.active.extend_from_slice(transitions);
-            self.entering = false;
-        } else {
-            rng.shuffle(&mut self.active);
-            let rm = &self.conditions;
-            if let Some(t) = self.active.iter().find(|t| t.condition.verify(rm, rng)) {
-                self.current = t.target;
-                self.entering = true;
-            }
-        }
+        self.runner.step(transitions, &self.conditions, rng);
         wheels
     }
 
     fn state(&self) -> Option<usize> {
-        Some(self.current)
+        Some(self.runner.current())
     }
 }
 

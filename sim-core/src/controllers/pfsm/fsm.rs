@@ -2,19 +2,12 @@
 //! conditions on the RM1.2 reference model, as a [`Controller`].
 
 use super::behaviours::Behaviour;
-use super::conditions::Condition;
 use super::rm12::Rm12;
 use super::spec::FsmSpec;
+use super::transitions::{Transition, TransitionRunner};
 use crate::controllers::Controller;
 use crate::rng::Rng;
 use crate::robot_api::{Actuation, Percept};
-
-/// One outgoing transition, ready to run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Transition {
-    target: usize,
-    condition: Condition,
-}
 
 /// One state: its behaviour and its outgoing transitions in creation order.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,20 +18,12 @@ struct State {
 
 /// A running Chocolate PFSM for one robot, with its own RM1.2 model.
 ///
-/// Semantics (reference `AutoMoDeFiniteStateMachine`): the start state is 0, entered at
-/// construction and at [`Controller::reset`]. One FSM step: on the entry step reset the behaviour;
-/// run the behaviour (its wheels are this step's output even if a transition fires); on the entry
-/// step collect the state's transitions in creation order and check none; on later steps shuffle
-/// that list in place with the robot's generator ([`Rng::shuffle`]), check in that order, and let
-/// the first success fire (the new state is entered at the next step; the remaining transitions
-/// are not checked and draw nothing). A state without transitions keeps its behaviour for ever.
+/// Semantics: the transition rule of [`super::transitions`]; on the entry step the state's
+/// behaviour is reset before it acts.
 #[derive(Debug, Clone)]
 pub struct Pfsm {
     states: Vec<State>,
-    current: usize,
-    entering: bool,
-    /// The current state's transitions, shuffled in place from step to step as in the reference.
-    active: Vec<Transition>,
+    runner: TransitionRunner,
     rm: Rm12,
 }
 
@@ -58,16 +43,7 @@ impl Pfsm {
                 transitions: s
                     .transitions
                     .iter()
-                    .map(|t| {
-                        assert!(
-                            t.target < spec.states.len(),
-                            "transition to a missing state"
-                        );
-                        Transition {
-                            target: t.target,
-                            condition: Condition::from_spec(&t.condition),
-                        }
-                    })
+                    .map(|t| Transition::from_spec(t, spec.states.len()))
                     .collect(),
             })
             .collect();
@@ -78,9 +54,7 @@ impl Pfsm {
             .unwrap_or(0);
         let mut pfsm = Pfsm {
             states,
-            current: 0,
-            entering: true,
-            active: Vec::with_capacity(most),
+            runner: TransitionRunner::new(most),
             rm: Rm12::new(),
         };
         pfsm.reset();
@@ -94,12 +68,12 @@ impl Pfsm {
 
     /// The index of the current state.
     pub fn current_state(&self) -> usize {
-        self.current
+        self.runner.current()
     }
 
     /// Whether the next step is the first one spent in the current state.
     pub fn is_entering(&self) -> bool {
-        self.entering
+        self.runner.is_entering()
     }
 
     /// The behaviour of state `index` (with its current internal state).
@@ -114,23 +88,12 @@ impl Pfsm {
 
     /// One FSM step on the model's current readings: returns this step's wheel speeds (cm/s).
     pub fn fsm_step(&mut self, rng: &mut Rng) -> Actuation {
-        let state = &mut self.states[self.current];
-        if self.entering {
+        let state = &mut self.states[self.runner.current()];
+        if self.runner.is_entering() {
             state.behaviour.reset();
         }
         let wheels = state.behaviour.step(&self.rm, rng);
-        if self.entering {
-            self.active.clear();
-            self.active.extend_from_slice(&state.transitions);
-            self.entering = false;
-        } else {
-            rng.shuffle(&mut self.active);
-            let rm = &self.rm;
-            if let Some(t) = self.active.iter().find(|t| t.condition.verify(rm, rng)) {
-                self.current = t.target;
-                self.entering = true;
-            }
-        }
+        self.runner.step(&state.transitions, &self.rm, rng);
         wheels
     }
 }
@@ -139,9 +102,7 @@ impl Controller for Pfsm {
     /// Back to the start state: state 0 to be entered, every behaviour reset, the RM1.2 model
     /// cleared (ground history, RAB buffer and its clock).
     fn reset(&mut self) {
-        self.current = 0;
-        self.entering = true;
-        self.active.clear();
+        self.runner.reset();
         self.states.iter_mut().for_each(|s| s.behaviour.reset());
         self.rm.reset();
     }
@@ -154,7 +115,7 @@ impl Controller for Pfsm {
     }
 
     fn state(&self) -> Option<usize> {
-        Some(self.current)
+        Some(self.runner.current())
     }
 }
 
