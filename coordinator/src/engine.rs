@@ -12,10 +12,10 @@
 //! before that is simply computed again after a restart.
 
 use crate::evaluator::{EvalResult, Evaluator, EvaluatorError};
+use crate::methods::{Method, MethodOptions};
 use crate::optimizer::{Ask, DesignResult, Optimizer, Progress, Task};
 use crate::store::keys::KeyTemplate;
 use crate::store::{JobStatus, Store, StoreError, StoredKey};
-use serde::{Deserialize, Serialize};
 use sim_core::{ControlSoftware, EvalKey, Evaluation, MODEL_VERSION, MissionSpec, ModelParams};
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
@@ -28,10 +28,10 @@ use tokio::time::Instant;
 pub const FLUSH_INTERVAL: Duration = Duration::from_millis(200);
 
 /// What a job is asked to do: everything its optimizer is built from.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct JobSpec {
-    /// The design method (`chocolate`, `evostick`, `arlequin`).
-    pub method: String,
+    /// The design method and its options.
+    pub options: MethodOptions,
     /// The mission every candidate is evaluated on.
     pub mission: MissionSpec,
     /// The design model.
@@ -40,8 +40,13 @@ pub struct JobSpec {
     pub budget: u64,
     /// The job's seed (the optimizer's only source of randomness).
     pub seed: u64,
-    /// Method-specific options, opaque to the engine and the store.
-    pub options: serde_json::Value,
+}
+
+impl JobSpec {
+    /// The design method.
+    pub fn method(&self) -> Method {
+        self.options.method()
+    }
 }
 
 /// A finished run of the engine.

@@ -12,6 +12,7 @@
 //! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
 //! - [`default_modules`]: the shipped module set Arlequin uses when none is given.
 //! - [`pipeline`]: the Arlequin module-generation pipeline (EvoStick designs, re-evaluations).
+//! - [`seeds`]: every seed and stream the coordinator derives, by purpose.
 //! - [`summary`]: summary statistics of score samples.
 //! - [`service`]: the gRPC design service (`arlequin serve`): jobs, workers, dispatch.
 //! - [`cli`]: the `arlequin` command line.
@@ -27,6 +28,7 @@ pub mod module_parts;
 pub mod modules;
 pub mod optimizer;
 pub mod pipeline;
+pub mod seeds;
 pub mod service;
 pub mod space;
 pub mod store;

@@ -9,14 +9,14 @@
 
 use crate::engine::{self, EngineError, JobSpec};
 use crate::evaluator::{Evaluator, EvaluatorError};
-use crate::methods::{self, EvoJobOptions};
+use crate::methods::{self, EvoJobOptions, MethodOptions};
 use crate::modules::{Module, ModuleSet, Provenance};
+use crate::seeds::{self, Purpose};
 use crate::store::{JobStatus, Store, StoredKey};
 use serde::{Deserialize, Serialize};
 use sim_core::controllers::neural::Network;
 use sim_core::missions::{MissionId, MissionSpec};
 use sim_core::params::TICKS_PER_SECOND;
-use sim_core::rng::{derive_run_seed, mix64};
 use sim_core::{ControlSoftware, EvalKey, ModelParams};
 use std::sync::atomic::AtomicBool;
 
@@ -85,12 +85,11 @@ impl ModulePlan {
         };
         mission.validate()?;
         Ok(JobSpec {
-            method: "evostick".into(),
+            options: MethodOptions::Evostick(EvoJobOptions::default()),
             mission,
             model: ModelParams::DESIGN,
             budget: self.budget_per_design,
-            seed: mix64(self.seed ^ mix64(behaviour as u64 * 1000 + u64::from(design))),
-            options: serde_json::to_value(EvoJobOptions::default()).map_err(|e| e.to_string())?,
+            seed: seeds::module_design_seed(self.seed, behaviour, design),
         })
     }
 
@@ -106,9 +105,9 @@ impl ModulePlan {
     }
 
     /// The job spec of the whole pipeline, as the service stores it.
-    pub fn job_spec(&self) -> Result<JobSpec, String> {
-        Ok(JobSpec {
-            method: "modules".into(),
+    pub fn job_spec(&self) -> JobSpec {
+        JobSpec {
+            options: MethodOptions::Modules(*self),
             mission: MissionSpec {
                 robots: self.robots,
                 ticks: self.ticks,
@@ -117,14 +116,18 @@ impl ModulePlan {
             model: ModelParams::DESIGN,
             budget: self.total_runs(),
             seed: self.seed,
-            options: serde_json::to_value(self).map_err(|e| e.to_string())?,
-        })
+        }
     }
 
     /// The plan of a `modules` job spec.
     pub fn of_job(spec: &JobSpec) -> Result<ModulePlan, String> {
-        serde_json::from_value(spec.options.clone())
-            .map_err(|e| format!("invalid options for a module generation: {e}"))
+        match &spec.options {
+            MethodOptions::Modules(plan) => Ok(*plan),
+            other => Err(format!(
+                "job of method {} is not a module generation",
+                other.method()
+            )),
+        }
     }
 
     /// Run length in seconds.
@@ -364,7 +367,7 @@ async fn reevaluate<E: Evaluator>(
             control: control.clone(),
             mission: spec.mission,
             model: spec.model,
-            seed: derive_run_seed(spec.seed ^ 0x4EE7_A100, u64::from(i)),
+            seed: seeds::run_seed(Purpose::ModuleReevaluation, spec.seed, u64::from(i)),
         })
         .collect();
     let mut scores = vec![None; keys.len()];

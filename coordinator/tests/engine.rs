@@ -4,6 +4,7 @@
 
 use coordinator::engine::{self, EngineError, EngineOutcome, JobSpec};
 use coordinator::evaluator::{Evaluator, EvaluatorError, LocalEvaluator, ResultSender};
+use coordinator::methods::{EvoJobOptions, MethodOptions};
 use coordinator::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
 use coordinator::store::{JobStatus, Store};
 use sim_core::controllers::pfsm::parse_config;
@@ -164,9 +165,10 @@ impl Evaluator for Counting {
     }
 }
 
+/// The spec names the job in the store; its runs come from the random search optimizer here.
 fn spec() -> JobSpec {
     JobSpec {
-        method: "random-search".into(),
+        options: MethodOptions::Evostick(EvoJobOptions::default()),
         mission: MissionSpec {
             ticks: 100,
             robots: 5,
@@ -175,7 +177,6 @@ fn spec() -> JobSpec {
         model: ModelParams::DESIGN,
         budget: TASKS,
         seed: 2024,
-        options: serde_json::json!({ "generations": GENERATIONS }),
     }
 }
 

@@ -8,7 +8,6 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use sim_core::controllers::pfsm::{Pfsm, parse_config};
 use sim_core::missions::{MAX_DURATION_S, MissionId, MissionKind, MissionSpec};
-use sim_core::rng::derive_run_seed;
 use sim_core::{ModelParams, Simulation};
 use std::time::Instant;
 
@@ -162,7 +161,7 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
                 mission.validate().map_err(CliError::usage)?;
                 let mut times = Vec::new();
                 for rep in 0..args.reps {
-                    let seed = derive_run_seed(0xBE4C, u64::from(rep));
+                    let seed = crate::seeds::bench_seed(u64::from(rep));
                     let controllers = vec![Pfsm::new(&spec); n as usize];
                     let start = Instant::now();
                     let mut sim = Simulation::new(

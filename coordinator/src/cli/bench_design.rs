@@ -6,7 +6,7 @@
 use super::CliError;
 use crate::engine::{self, JobSpec};
 use crate::evaluator::trivial::TrivialEvaluator;
-use crate::methods::{self, RacingJobOptions};
+use crate::methods::{self, MethodOptions, RacingJobOptions};
 use crate::store::Store;
 use serde::Serialize;
 use sim_core::controllers::pfsm::{Pfsm, parse_config};
@@ -49,13 +49,11 @@ pub(super) fn dir_size(path: &std::path::Path) -> u64 {
 pub fn run(budget: u64, json: bool) -> Result<(), CliError> {
     let mission = MissionSpec::new(MissionId::Foraging);
     let spec = JobSpec {
-        method: "chocolate".into(),
+        options: MethodOptions::Chocolate(RacingJobOptions::default()),
         mission,
         model: ModelParams::DESIGN,
         budget,
         seed: 1,
-        options: serde_json::to_value(RacingJobOptions::default())
-            .map_err(|e| CliError::from(anyhow::Error::from(e)))?,
     };
     let optimizer = methods::optimizer(&spec).map_err(CliError::usage)?;
     let dir = std::env::temp_dir().join(format!("arlequin-bench-optimizer-{}", std::process::id()));

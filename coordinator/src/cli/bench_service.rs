@@ -10,7 +10,8 @@ use super::CliError;
 use super::bench_design::dir_size;
 use crate::engine::{self, JobSpec};
 use crate::evaluator::LocalEvaluator;
-use crate::methods::{self, DesignRequest};
+use crate::irace::iterated::TestKind;
+use crate::methods::{self, DesignRequest, Method, MethodOptions, RacingJobOptions};
 use crate::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
 use crate::service::dispatch::{DispatchConfig, Dispatcher, RemoteEvaluator};
 use crate::service::{self, ServeConfig};
@@ -135,12 +136,12 @@ pub fn run(settings: &Settings) -> Result<(), CliError> {
         .build()
         .map_err(fail)?;
     let spec = methods::job_spec(&DesignRequest {
-        method: "chocolate".into(),
+        method: Method::Chocolate,
         mission: MissionSpec::new(MissionId::AggregationXor),
         budget: settings.budget,
         seed: 1,
         non_elitist: false,
-        test: "f-test".into(),
+        test: TestKind::FTest,
         modules: None,
     })
     .map_err(CliError::usage)?;
@@ -374,13 +375,13 @@ async fn capacity(bin: &Path, workers: u32) -> Result<(u64, f64, u64), CliError>
     let started = Instant::now();
     let mut jobs = Vec::new();
     for j in 0..CAPACITY_JOBS {
+        // The spec only names the job: its runs come from the seed sweep below.
         let spec = JobSpec {
-            method: "capacity-bench".into(),
+            options: MethodOptions::Chocolate(RacingJobOptions::default()),
             mission: MissionSpec::new(MissionId::AggregationXor),
             model: ModelParams::DESIGN,
             budget: 200_000 / CAPACITY_JOBS,
             seed: j,
-            options: serde_json::Value::Null,
         };
         let job = store.create_job(&spec).map_err(fail)?;
         let optimizer = SeedSweep {

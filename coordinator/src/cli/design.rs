@@ -5,14 +5,14 @@
 use super::CliError;
 use super::options::{MissionArgs, engine_parts, store_dir, thread_pool};
 use crate::engine::{self, EngineError, JobSpec};
-use crate::methods;
+use crate::irace::iterated::TestKind;
+use crate::methods::{self, Method};
 use crate::optimizer::Progress;
 use crate::store::{JobStatus, Store};
 use crate::summary::Summary;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 use serde::Serialize;
-use sim_core::rng::derive_run_seed;
 use sim_core::{EvalKey, evaluate};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -25,8 +25,8 @@ pub struct DesignArgs {
     /// Design method: chocolate (iterated racing of PFSMs), evostick (neuro-evolution) or
     /// arlequin (iterated racing of PFSMs whose states run the neural modules of `--modules`,
     /// by default the shipped set).
-    #[arg(long)]
-    method: String,
+    #[arg(long, value_parser = Method::design_from_name)]
+    method: Method,
     #[command(flatten)]
     mission: MissionArgs,
     /// Arlequin's module-set file (from `arlequin modules generate`) [default: the shipped set,
@@ -54,9 +54,9 @@ pub struct DesignArgs {
     /// Non-elitist racing (irace 1.x behaviour, as in the Chocolate paper's era; chocolate only).
     #[arg(long)]
     non_elitist: bool,
-    /// Statistical test of the races: f-test, t-test, t-test-bonferroni, t-test-holm.
-    #[arg(long, default_value = "f-test")]
-    test: String,
+    /// Statistical test of the races.
+    #[arg(long, value_enum, default_value_t = TestKind::FTest)]
+    test: TestKind,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -108,7 +108,7 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
     // Arlequin without --modules runs the shipped module set; other methods take no module set
     // (methods::job_spec refuses one given to them).
-    let modules = if args.modules.is_some() || args.method == "arlequin" {
+    let modules = if args.modules.is_some() || args.method == Method::Arlequin {
         Some(
             crate::default_modules::weights_or_default(args.modules.as_deref())
                 .map_err(|e| CliError::usage(e.to_string()))?,
@@ -117,12 +117,12 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
         None
     };
     let spec = methods::job_spec(&methods::DesignRequest {
-        method: args.method.clone(),
+        method: args.method,
         mission,
         budget: args.budget,
         seed: args.seed,
         non_elitist: args.non_elitist,
-        test: args.test.clone(),
+        test: args.test,
         modules,
     })
     .map_err(|e| CliError::usage(format!("--{e}")))?;
@@ -148,7 +148,7 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
     let r = &result.result;
     let report = Report {
         job,
-        method: spec.method.clone(),
+        method: spec.method().name().to_owned(),
         mission: args.mission.mission.clone(),
         robots: mission.robots,
         duration_s: f64::from(mission.ticks) / 10.0,
@@ -160,7 +160,7 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
             sim_core::ControlSoftware::Network(n) => Some(n.weights().to_vec()),
             _ => None,
         }),
-        modules: (spec.method == "arlequin").then(|| {
+        modules: (spec.method() == Method::Arlequin).then(|| {
             args.modules.as_ref().map_or_else(
                 || format!("{} (shipped)", crate::default_modules::PATH),
                 |p| p.display().to_string(),
@@ -215,7 +215,7 @@ fn find_or_create_job(
         return Err(CliError::usage(format!(
             "store {} holds a different design (method {}, budget {}, seed {}); use another --store",
             dir.display(),
-            other.spec.method,
+            other.spec.method(),
             other.spec.budget,
             other.spec.seed
         )));
@@ -321,7 +321,11 @@ fn assess(
             control: best.control.clone(),
             mission: spec.mission,
             model,
-            seed: derive_run_seed(spec.seed ^ 0xA55E_55ED_0000_0000, u64::from(i)),
+            seed: crate::seeds::run_seed(
+                crate::seeds::Purpose::Assessment,
+                spec.seed,
+                u64::from(i),
+            ),
         })
         .collect();
     let pool = thread_pool(args.threads)?;

@@ -8,7 +8,6 @@ use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::controllers::neural::print_network;
 use sim_core::controllers::pfsm::print_arlequin_config;
-use sim_core::rng::derive_run_seed;
 use sim_core::{ControlSoftware, EvalKey, MODEL_VERSION, evaluate};
 
 /// Arguments of `arlequin eval`.
@@ -95,7 +94,7 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
             control: control.clone(),
             mission,
             model,
-            seed: derive_run_seed(args.seed, u64::from(i)),
+            seed: crate::seeds::eval_run_seed(args.seed, u64::from(i)),
         })
         .collect();
     let bar = super::progress::bar(

@@ -7,6 +7,7 @@
 use super::CliError;
 use super::modules::TRAINING_MISSIONS;
 use super::options::{mission_spec, thread_pool};
+use crate::seeds::{self, Purpose};
 use crate::summary::Summary;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -14,7 +15,6 @@ use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::parse_config;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
 use sim_core::missions::DEFAULT_ROBOTS;
-use sim_core::rng::{Rng, Stream, derive_run_seed};
 use sim_core::{ControlSoftware, EvalKey, ModelParams, evaluate};
 use std::path::PathBuf;
 
@@ -110,13 +110,13 @@ pub fn run(args: EvidenceArgs) -> Result<(), CliError> {
             .unwrap_or_else(|| f64::from(id.default_duration_s()));
         let mission = mission_spec(id, args.robots, duration)?;
         let seeds: Vec<u64> = (0..args.seeds)
-            .map(|i| derive_run_seed(args.seed ^ 0xE71D_E4CE, u64::from(i)))
+            .map(|i| seeds::run_seed(Purpose::Evidence, args.seed, u64::from(i)))
             .collect();
         let chocolate =
             ControlSoftware::Fsm(parse_config(CHOCOLATE[b]).expect("valid built-in PFSM"));
         let module = ControlSoftware::Network(network);
         let random = |i: usize| {
-            let mut rng = Rng::stream(args.seed, Stream::Model, 0xBAD0 + (b * 100_000 + i) as u64);
+            let mut rng = seeds::evidence_network_rng(args.seed, b, i);
             let w: [f64; 50] = std::array::from_fn(|_| rng.uniform_range(-5.0, 5.0));
             ControlSoftware::Network(Network::new(w).expect("weights in range"))
         };

@@ -16,7 +16,6 @@ use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
 use sim_core::missions::MissionSpec;
 use sim_core::missions::{DEFAULT_ROBOTS, MissionId};
-use sim_core::rng::derive_run_seed;
 use sim_core::{ControlSoftware, EvalKey, ModelParams, evaluate};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -372,7 +371,11 @@ fn import(args: ImportArgs) -> Result<(), CliError> {
                         control: ControlSoftware::Network(network.clone()),
                         mission,
                         model: ModelParams::DESIGN,
-                        seed: derive_run_seed(args.seed ^ 0x1A90_87ED, u64::from(i)),
+                        seed: crate::seeds::run_seed(
+                            crate::seeds::Purpose::ImportReevaluation,
+                            args.seed,
+                            u64::from(i),
+                        ),
                     };
                     evaluate(&key).map(|e| e.score).map_err(|e| e.to_string())
                 })

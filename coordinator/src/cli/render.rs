@@ -9,14 +9,9 @@ use super::CliError;
 use super::options::MissionArgs;
 use serde::Serialize;
 use sim_core::arena::Arena;
-use sim_core::controllers::Controller;
-use sim_core::controllers::arlequin::ArlequinFsm;
-use sim_core::controllers::neural::NeuralController;
-use sim_core::controllers::pfsm::Pfsm;
-use sim_core::pseudo_reality::Distorted;
-use sim_core::rng::derive_run_seed;
+use sim_core::evaluate::EvalError;
 use sim_core::{
-    ControlSoftware, EvalKey, MODEL_VERSION, Mission, MissionKind, MissionSpec, Simulation,
+    ControlSoftware, EvalKey, MODEL_VERSION, Mission, Observer, RunView, evaluate_observed,
 };
 use std::path::{Path, PathBuf};
 
@@ -118,7 +113,7 @@ pub fn run(args: RenderArgs) -> Result<(), CliError> {
         control,
         mission,
         model,
-        seed: derive_run_seed(args.seed, 0),
+        seed: crate::seeds::eval_run_seed(args.seed, 0),
     };
     let (arena, floor, frames, score) = record(&key)?;
     let rec = Recording {
@@ -204,62 +199,42 @@ fn state_names(control: &ControlSoftware) -> Vec<String> {
 
 type Recorded = (Arena, svg::Floor, Vec<Frame>, f64);
 
-/// Runs the simulation of `key` as `sim_core::evaluate` does, recording every control step.
-fn record(key: &EvalKey) -> Result<Recorded, CliError> {
-    let n = key.mission.robots as usize;
-    match &key.control {
-        ControlSoftware::Fsm(spec) => record_with(vec![Pfsm::new(spec); n], key),
-        ControlSoftware::Arlequin { fsm, modules } => {
-            let modules = std::sync::Arc::new((**modules).clone());
-            record_with(vec![ArlequinFsm::new(fsm, modules); n], key)
-        }
-        ControlSoftware::Network(network) => {
-            record_with(vec![NeuralController::new(network.clone()); n], key)
-        }
-    }
+/// Records every control step of a run.
+#[derive(Default)]
+struct Recorder {
+    scene: Option<(Arena, svg::Floor)>,
+    frames: Vec<Frame>,
 }
 
-/// The controllers, seen through their robots' pseudo-reality distortions when the model has
-/// them (exactly as `sim_core::evaluate` wraps them).
-fn record_with<C: Controller>(controllers: Vec<C>, key: &EvalKey) -> Result<Recorded, CliError> {
-    key.model
-        .validate()
-        .map_err(|e| CliError::usage(format!("--model: {e}")))?;
-    let mission = MissionKind::new(&key.mission);
-    let d = key.model.distortion;
-    if d.is_none() {
-        let sim =
-            Simulation::new(mission, controllers, key.model, key.seed).map_err(CliError::usage)?;
-        return Ok(simulate(sim, &key.mission));
-    }
-    let wrapped = controllers
-        .into_iter()
-        .enumerate()
-        .map(|(i, c)| Distorted::new(c, &d, key.seed, i as u64))
-        .collect();
-    let sim = Simulation::new(mission, wrapped, key.model, key.seed).map_err(CliError::usage)?;
-    Ok(simulate(sim, &key.mission))
-}
-
-fn simulate<C: Controller>(mut sim: Simulation<MissionKind, C>, spec: &MissionSpec) -> Recorded {
-    let arena = sim.arena().clone();
-    let floor = svg::Floor::sample(&arena, |x, y| sim.mission().floor([x, y].into()));
-    let frame = |sim: &Simulation<MissionKind, C>| {
-        let w = sim.world();
-        Frame {
+impl Observer for Recorder {
+    fn observe(&mut self, _step: u32, run: &dyn RunView) {
+        if self.scene.is_none() {
+            let arena = run.arena().clone();
+            let floor = svg::Floor::sample(&arena, |x, y| run.mission().floor([x, y].into()));
+            self.scene = Some((arena, floor));
+        }
+        let w = run.world();
+        self.frames.push(Frame {
             poses: (0..w.len())
                 .map(|i| [w.pos[i].x, w.pos[i].y, w.heading[i]])
                 .collect(),
-            states: sim.controllers().iter().map(Controller::state).collect(),
-        }
-    };
-    let mut frames = Vec::with_capacity(spec.ticks as usize + 1);
-    frames.push(frame(&sim));
-    for _ in 0..spec.ticks {
-        sim.step();
-        frames.push(frame(&sim));
+            states: (0..w.len()).map(|i| run.controller_state(i)).collect(),
+        });
     }
-    (arena, floor, frames, sim.score())
+}
+
+/// Runs the simulation of `key` exactly as `sim_core::evaluate` does, recording every step.
+fn record(key: &EvalKey) -> Result<Recorded, CliError> {
+    let mut recorder = Recorder {
+        frames: Vec::with_capacity(key.mission.ticks as usize + 1),
+        ..Recorder::default()
+    };
+    let evaluation = evaluate_observed(key, &mut recorder).map_err(|e| match e {
+        EvalError::Model(m) => CliError::usage(format!("--model: {m}")),
+        e => CliError::usage(e.to_string()),
+    })?;
+    let (arena, floor) = recorder.scene.expect("a run shows its first step");
+    Ok((arena, floor, recorder.frames, evaluation.score))
 }
 
 /// Fails (exit 2) when `path` cannot be an output file: its directory is missing, or it is a

@@ -19,7 +19,7 @@ pub use operators::{WEIGHTS, initial_genome, mutate};
 use crate::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
 use serde::{Deserialize, Serialize};
 use sim_core::ControlSoftware;
-use sim_core::rng::{Rng, Stream};
+use sim_core::rng::Rng;
 
 /// A genome: the 50 weights of a 25-input, 2-output perceptron.
 pub type Genome = [f64; WEIGHTS];
@@ -105,7 +105,7 @@ impl EvoStick {
         let mut evo = EvoStick {
             options,
             decode,
-            rng: Rng::stream(seed, Stream::Model, 0xE7051),
+            rng: crate::seeds::optimizer_rng(crate::seeds::Purpose::Evolution, seed),
             generations,
             generation: 0,
             population: Vec::new(),

@@ -13,12 +13,13 @@ use super::budget_checks::{first_tests_affordable, minimum_budget, minimum_budge
 use super::model::{Model, sample_allowed, similar};
 use super::model_factors::parent_weights;
 use super::race::{Race, RaceSettings, RaceStep};
-use super::stat_test::{TestOptions, TestType};
+pub use super::stat_test::TestKind;
+use super::stat_test::TestOptions;
 use super::two_alive::TwoAliveRule;
 use crate::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
 use crate::space::{Configuration, ParamSpace};
 use sim_core::ControlSoftware;
-use sim_core::rng::{Rng, Stream};
+use sim_core::rng::Rng;
 use std::collections::BTreeMap;
 
 /// Options of iterated racing; the default is the AutoMoDe-compatible profile (irace 3.x).
@@ -46,19 +47,6 @@ pub struct RacingOptions {
     pub max_configurations: Option<u64>,
 }
 
-/// The statistical test of the races.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum TestKind {
-    /// Friedman with Conover's post-hoc (irace's default).
-    FTest,
-    /// Paired t-tests against the best.
-    TTest,
-    /// Paired t-tests with Bonferroni's correction.
-    TTestBonferroni,
-    /// Paired t-tests with Holm's correction.
-    TTestHolm,
-}
-
 impl Default for RacingOptions {
     fn default() -> Self {
         RacingOptions {
@@ -78,14 +66,8 @@ impl Default for RacingOptions {
 
 impl RacingOptions {
     fn test_options(&self) -> TestOptions {
-        let test_type = match self.test {
-            TestKind::FTest => TestType::FTest,
-            TestKind::TTest => TestType::TTest,
-            TestKind::TTestBonferroni => TestType::TTestBonferroni,
-            TestKind::TTestHolm => TestType::TTestHolm,
-        };
         TestOptions {
-            test_type,
+            test_type: self.test,
             confidence: self.confidence,
             two_alive: TwoAliveRule::Classic,
         }
@@ -191,7 +173,7 @@ impl IteratedRacing {
             ));
         }
         let n_min = min_survival(n_param, 0);
-        let mut rng = Rng::stream(seed, Stream::Model, 0x1ACE);
+        let mut rng = crate::seeds::optimizer_rng(crate::seeds::Purpose::Racing, seed);
         let pairs = budget.div_ceil(n_min) as usize;
         let seeds = (0..pairs).map(|_| draw_seed(&mut rng)).collect();
         Ok(IteratedRacing {

@@ -6,30 +6,50 @@ use super::ttest::{PAdjust, TTestOutcome, t_test_race};
 use super::two_alive::{TwoAliveOutcome, TwoAliveRule, two_alive_test};
 use super::{StatTestError, check_matrix};
 
-/// irace's `testType`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum TestType {
-    /// "F-test": Friedman with Conover post-hoc, the two-alive rule with two candidates.
+/// The statistical test of the races (irace's `testType`): the one type of the test everywhere,
+/// from the CLI's `--test` (clap names `f-test`, `t-test`, `t-test-bonferroni`, `t-test-holm`)
+/// through the wire spec to the stored job options (serde names `FTest`, `TTest`,
+/// `TTestBonferroni`, `TTestHolm`, as stores hold them).
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+pub enum TestKind {
+    /// "F-test": Friedman with Conover post-hoc, the two-alive rule with two candidates (irace's
+    /// default).
     #[default]
+    #[value(name = "f-test")]
     FTest,
     /// "t-test": paired t-tests against the best, no adjustment.
+    #[value(name = "t-test")]
     TTest,
-    /// "t-test-bonferroni".
+    /// "t-test-bonferroni": paired t-tests with Bonferroni's correction.
+    #[value(name = "t-test-bonferroni")]
     TTestBonferroni,
-    /// "t-test-holm".
+    /// "t-test-holm": paired t-tests with Holm's correction.
+    #[value(name = "t-test-holm")]
     TTestHolm,
 }
 
-impl TestType {
+impl TestKind {
+    /// Every test, in the order the CLI lists them.
+    pub const ALL: [TestKind; 4] = [
+        TestKind::FTest,
+        TestKind::TTest,
+        TestKind::TTestBonferroni,
+        TestKind::TTestHolm,
+    ];
+
     /// Parses irace's option value (`F-test`, `t-test`, `t-test-bonferroni`, `t-test-holm`).
     pub fn from_irace_name(name: &str) -> Option<Self> {
-        match name {
-            "F-test" => Some(Self::FTest),
-            "t-test" => Some(Self::TTest),
-            "t-test-bonferroni" => Some(Self::TTestBonferroni),
-            "t-test-holm" => Some(Self::TTestHolm),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|t| t.irace_name() == name)
     }
 
     /// irace's name of the test type.
@@ -40,6 +60,27 @@ impl TestType {
             Self::TTestBonferroni => "t-test-bonferroni",
             Self::TTestHolm => "t-test-holm",
         }
+    }
+
+    /// The name the CLI and the wire spec use (`f-test`, `t-test`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::FTest => "f-test",
+            Self::TTest => "t-test",
+            Self::TTestBonferroni => "t-test-bonferroni",
+            Self::TTestHolm => "t-test-holm",
+        }
+    }
+
+    /// The test of CLI/wire name `name`; the error lists every accepted name.
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|t| t.name() == name)
+            .ok_or_else(|| {
+                let all: Vec<&str> = Self::ALL.iter().map(|t| t.name()).collect();
+                format!("test `{name}`: allowed {}", all.join(", "))
+            })
     }
 
     /// The p-value adjustment of a t-test type; `None` for the F-test.
@@ -57,7 +98,7 @@ impl TestType {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TestOptions {
     /// The test type (default F-test).
-    pub test_type: TestType,
+    pub test_type: TestKind,
     /// The confidence level; `alpha = 1 - confidence` (default 0.95).
     pub confidence: f64,
     /// The two-alive rule of the F-test (default [`TwoAliveRule::Classic`]).
@@ -67,7 +108,7 @@ pub struct TestOptions {
 impl Default for TestOptions {
     fn default() -> Self {
         Self {
-            test_type: TestType::FTest,
+            test_type: TestKind::FTest,
             confidence: 0.95,
             two_alive: TwoAliveRule::Classic,
         }
@@ -181,10 +222,10 @@ pub enum RankingMethod {
     Means,
 }
 
-impl From<TestType> for RankingMethod {
-    fn from(t: TestType) -> Self {
+impl From<TestKind> for RankingMethod {
+    fn from(t: TestKind) -> Self {
         match t {
-            TestType::FTest => Self::RankSums,
+            TestKind::FTest => Self::RankSums,
             _ => Self::Means,
         }
     }
@@ -301,11 +342,11 @@ mod tests {
     #[test]
     fn dispatch_t_tests() {
         for t in [
-            TestType::TTest,
-            TestType::TTestBonferroni,
-            TestType::TTestHolm,
+            TestKind::TTest,
+            TestKind::TTestBonferroni,
+            TestKind::TTestHolm,
         ] {
-            assert_eq!(TestType::from_irace_name(t.irace_name()), Some(t));
+            assert_eq!(TestKind::from_irace_name(t.irace_name()), Some(t));
             let options = TestOptions {
                 test_type: t,
                 ..TestOptions::default()
@@ -318,7 +359,7 @@ mod tests {
             assert_eq!(out.best, 0);
             assert!(!out.alive[3], "{t:?}: config 4 is far worse");
         }
-        assert_eq!(TestType::from_irace_name("x"), None);
+        assert_eq!(TestKind::from_irace_name("x"), None);
     }
 
     #[test]

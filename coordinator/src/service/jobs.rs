@@ -2,6 +2,7 @@
 
 use super::manager::JobManager;
 use super::spec::{Limits, job_info, job_spec_from_wire, result_to_wire};
+use crate::methods::Method;
 use crate::store::{JobStatus, StoreError};
 use proto::v1;
 use proto::v1::jobs_server::Jobs;
@@ -105,7 +106,7 @@ impl Jobs for JobsService {
         match (&job.status, &job.result) {
             (JobStatus::Finished, Some(r)) => {
                 let mut result = result_to_wire(id, r);
-                if job.spec.method == "modules" {
+                if job.spec.method() == Method::Modules {
                     let set = self.manager.module_set(&job).await.map_err(|e| {
                         Status::internal(format!("cannot read the module set back: {e}"))
                     })?;

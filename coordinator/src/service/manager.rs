@@ -9,7 +9,7 @@
 
 use super::dispatch::{Dispatcher, RemoteEvaluator};
 use crate::engine::{self, EngineError, JobSpec};
-use crate::methods;
+use crate::methods::{self, Method};
 use crate::modules::ModuleSet;
 use crate::optimizer::{Candidate, DesignResult, Progress};
 use crate::pipeline::{self, ModulePlan};
@@ -75,7 +75,7 @@ impl JobManager {
         // The designs of a module generation are run by the generation, not on their own.
         let mut inner = Vec::new();
         for job in &jobs {
-            if job.spec.method == "modules"
+            if job.spec.method() == Method::Modules
                 && let Ok(plan) = ModulePlan::of_job(&job.spec)
             {
                 for b in 0..6 {
@@ -105,7 +105,7 @@ impl JobManager {
         let id = self.store.create_job(spec)?;
         self.store.flush()?;
         let job = self.store.job(id)?.ok_or(StoreError::JobNotFound(id))?;
-        tracing::info!(job = id, method = %spec.method, budget = spec.budget, "job submitted");
+        tracing::info!(job = id, method = %spec.method(), budget = spec.budget, "job submitted");
         self.start(job);
         Ok(id)
     }
@@ -215,7 +215,7 @@ impl JobManager {
         cancel: &AtomicBool,
         updates: &watch::Sender<Snapshot>,
     ) -> Result<(), EngineError> {
-        if job.spec.method == "modules" {
+        if job.spec.method() == Method::Modules {
             return self.generate_modules(job, cancel, updates).await;
         }
         let optimizer = methods::optimizer(&job.spec).map_err(EngineError::InvalidSpec)?;

@@ -2,7 +2,8 @@
 //! the conversions between wire messages and the engine's jobs, progress and results.
 
 use crate::engine::JobSpec;
-use crate::methods::{self, ArlequinJobOptions, DesignRequest, RacingJobOptions};
+use crate::irace::iterated::TestKind;
+use crate::methods::{self, DesignRequest, Method, MethodOptions};
 use crate::optimizer::{DesignResult, Progress};
 use crate::pipeline::ModulePlan;
 use crate::store::JobStatus;
@@ -43,7 +44,8 @@ impl Default for Limits {
 pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result<JobSpec, Status> {
     let spec = spec.ok_or_else(|| Status::invalid_argument("spec is missing"))?;
     let bad = |field: &str, why: String| Status::invalid_argument(format!("spec.{field}: {why}"));
-    if spec.method == "modules" {
+    let method = Method::from_name(&spec.method).map_err(|e| bad("method", e))?;
+    if method == Method::Modules {
         return module_spec_from_wire(spec, limits);
     }
     if spec.designs != 0 || spec.reevaluations != 0 {
@@ -76,12 +78,12 @@ pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result
         Some(nets.iter().map(|n| n.weights().to_vec()).collect())
     };
     let test = if spec.test.is_empty() {
-        "f-test".to_owned()
+        TestKind::default()
     } else {
-        spec.test.clone()
+        TestKind::from_name(&spec.test).map_err(|e| bad("test", e))?
     };
     let request = DesignRequest {
-        method: spec.method.clone(),
+        method,
         mission,
         budget: spec.budget,
         seed: spec.seed,
@@ -182,16 +184,14 @@ fn module_spec_from_wire(spec: &v1::JobSpec, limits: &Limits) -> Result<JobSpec,
         )));
     }
     plan.validate().map_err(|e| bad("budget", e))?;
-    plan.job_spec().map_err(|e| bad("method", e))
+    Ok(plan.job_spec())
 }
 
 /// The wire form of an engine spec (what was submitted, defaults filled in).
 pub fn job_spec_to_wire(spec: &JobSpec) -> v1::JobSpec {
-    if let Ok(plan) = ModulePlan::of_job(spec).map_err(|_| ())
-        && spec.method == "modules"
-    {
+    if let MethodOptions::Modules(plan) = &spec.options {
         return v1::JobSpec {
-            method: spec.method.clone(),
+            method: Method::Modules.name().to_owned(),
             robots: plan.robots,
             duration_s: plan.duration_s(),
             budget: plan.budget_per_design,
@@ -201,31 +201,21 @@ pub fn job_spec_to_wire(spec: &JobSpec) -> v1::JobSpec {
             ..v1::JobSpec::default()
         };
     }
-    let racing = match spec.method.as_str() {
-        "arlequin" => serde_json::from_value::<ArlequinJobOptions>(spec.options.clone())
-            .ok()
-            .map(|o| (o.racing, o.modules)),
-        "chocolate" => serde_json::from_value::<RacingJobOptions>(spec.options.clone())
-            .ok()
-            .map(|o| (o.racing, Vec::new())),
-        _ => None,
+    let (non_elitist, test) = match spec.options.racing() {
+        Some(r) => (!r.elitist, r.test.name().to_owned()),
+        None => (false, String::new()),
     };
-    let (non_elitist, test, modules) = match racing {
-        Some((r, modules)) => (
-            !r.elitist,
-            methods::TESTS
-                .iter()
-                .find(|t| methods::test_kind(t).ok() == Some(r.test))
-                .map_or(String::new(), |t| (*t).to_owned()),
-            modules
-                .into_iter()
-                .map(|weights| v1::Network { weights })
-                .collect(),
-        ),
-        None => (false, String::new(), Vec::new()),
-    };
+    let modules = spec
+        .options
+        .modules()
+        .unwrap_or_default()
+        .iter()
+        .map(|weights| v1::Network {
+            weights: weights.clone(),
+        })
+        .collect();
     v1::JobSpec {
-        method: spec.method.clone(),
+        method: spec.method().name().to_owned(),
         mission: spec.mission.id.name().to_owned(),
         robots: spec.mission.robots,
         duration_s: f64::from(spec.mission.ticks) / f64::from(TICKS_PER_SECOND),

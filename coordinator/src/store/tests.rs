@@ -3,13 +3,21 @@
 
 use super::*;
 use crate::engine::JobSpec;
+use crate::irace::iterated::RacingOptions;
+use crate::methods::{MethodOptions, RacingJobOptions};
 use crate::optimizer::{Candidate, DesignResult};
 use sim_core::controllers::pfsm::parse_config;
 use sim_core::{ControlSoftware, EvalKey, MissionId, MissionSpec, ModelParams};
 
 fn spec() -> JobSpec {
     JobSpec {
-        method: "chocolate".into(),
+        options: MethodOptions::Chocolate(RacingJobOptions {
+            racing: RacingOptions {
+                elitist: true,
+                confidence: 0.9,
+                ..RacingOptions::default()
+            },
+        }),
         mission: MissionSpec {
             ticks: 50,
             robots: 5,
@@ -18,7 +26,6 @@ fn spec() -> JobSpec {
         model: ModelParams::DESIGN,
         budget: 100,
         seed: 7,
-        options: serde_json::json!({ "elitist": true, "weight": 0.1 }),
     }
 }
 

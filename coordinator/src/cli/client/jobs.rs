@@ -4,6 +4,8 @@
 use super::view::{self, JobJson, ResultJson};
 use super::{ConnectArgs, block_on, print_json};
 use crate::cli::CliError;
+use crate::irace::iterated::TestKind;
+use crate::methods::Method;
 use proto::v1;
 use std::path::PathBuf;
 use tonic::Code;
@@ -13,8 +15,8 @@ use tonic::Code;
 pub struct SubmitArgs {
     /// Design method: chocolate, evostick or arlequin (over --modules); or modules, the
     /// generation of Arlequin's six neural modules (--budget is then per EvoStick design).
-    #[arg(long)]
-    method: String,
+    #[arg(long, value_enum)]
+    method: Method,
     /// Mission name (see `arlequin missions`); not for --method modules.
     #[arg(long, required_unless_present_any = ["method"], default_value = "")]
     mission: String,
@@ -44,10 +46,9 @@ pub struct SubmitArgs {
     /// Non-elitist racing (irace 1.x behaviour; racing methods only).
     #[arg(long)]
     non_elitist: bool,
-    /// Statistical test of the races: f-test, t-test, t-test-bonferroni, t-test-holm
-    /// [default: the coordinator's, f-test].
-    #[arg(long, value_name = "T")]
-    test: Option<String>,
+    /// Statistical test of the races [default: the coordinator's, f-test].
+    #[arg(long, value_enum, value_name = "T")]
+    test: Option<TestKind>,
     /// Then follow the job as `arlequin watch` does.
     #[arg(long)]
     watch: bool,
@@ -89,7 +90,7 @@ impl SubmitArgs {
     /// The job spec the flags describe.
     fn spec(&self) -> Result<v1::JobSpec, CliError> {
         // Arlequin without --modules sends the shipped module set.
-        let modules = if self.modules.is_some() || self.method == "arlequin" {
+        let modules = if self.modules.is_some() || self.method == Method::Arlequin {
             crate::default_modules::weights_or_default(self.modules.as_deref())
                 .map_err(|e| CliError::usage(e.to_string()))?
                 .into_iter()
@@ -98,7 +99,7 @@ impl SubmitArgs {
         } else {
             Vec::new()
         };
-        let generation = self.method == "modules";
+        let generation = self.method == Method::Modules;
         if generation != self.mission.is_empty() {
             return Err(CliError::usage(if generation {
                 "--method modules trains each behaviour on its own mission: no --mission"
@@ -112,14 +113,14 @@ impl SubmitArgs {
             ));
         }
         Ok(v1::JobSpec {
-            method: self.method.clone(),
+            method: self.method.name().to_owned(),
             mission: self.mission.clone(),
             robots: self.robots,
             duration_s: self.duration.unwrap_or(0.0),
             budget: self.budget,
             seed: self.seed,
             non_elitist: self.non_elitist,
-            test: self.test.clone().unwrap_or_default(),
+            test: self.test.map_or_else(String::new, |t| t.name().to_owned()),
             modules,
             designs: self.designs.unwrap_or(0),
             reevaluations: self.reevaluations.unwrap_or(0),

@@ -16,6 +16,7 @@
 
 use crate::cli::CliError;
 use crate::cli::options::mission_spec;
+use crate::irace::iterated::TestKind;
 use crate::methods;
 use serde::{Deserialize, Serialize};
 use sim_core::missions::DEFAULT_ROBOTS;
@@ -63,9 +64,11 @@ pub struct Mission {
 /// One validated method of the experiment.
 #[derive(Debug, Clone, Copy)]
 pub struct Method {
+    /// The method.
+    pub method: methods::Method,
     /// Its name.
     pub name: &'static str,
-    /// Its index in [`methods::METHODS`], used to derive the design seeds.
+    /// Its index in [`methods::Method::DESIGN`], used to derive the design seeds.
     pub index: usize,
 }
 
@@ -170,27 +173,22 @@ pub fn validate(config: Config) -> Result<Plan, CliError> {
     }
     let mut list = Vec::new();
     for name in &config.methods {
-        let index = methods::METHODS
+        let method =
+            methods::Method::design_from_name(name).map_err(|e| key_error("methods", e))?;
+        let index = methods::Method::DESIGN
             .iter()
-            .position(|m| m == name)
-            .ok_or_else(|| {
-                key_error(
-                    "methods",
-                    format!(
-                        "unknown method `{name}`; allowed: {}",
-                        methods::METHODS.join(", ")
-                    ),
-                )
-            })?;
+            .position(|m| *m == method)
+            .expect("a design method");
         if list.iter().any(|m: &Method| m.index == index) {
             return Err(key_error("methods", format!("`{name}` is listed twice")));
         }
         list.push(Method {
-            name: methods::METHODS[index],
+            method,
+            name: method.name(),
             index,
         });
     }
-    let modules = if list.iter().any(|m| m.name == "arlequin") {
+    let modules = if list.iter().any(|m| m.method == methods::Method::Arlequin) {
         // A path is relative to the current directory; none means the shipped set.
         let weights = crate::default_modules::weights_or_default(config.modules.as_deref())
             .map_err(|e| key_error("modules", e))?;
@@ -219,7 +217,9 @@ pub fn evostick_generation() -> u64 {
 fn check_budget(plan: &Plan) -> Result<(), CliError> {
     let budget = plan.config.budget;
     for method in &plan.methods {
-        if method.name == "evostick" && !budget.is_multiple_of(evostick_generation()) {
+        if method.method == methods::Method::Evostick
+            && !budget.is_multiple_of(evostick_generation())
+        {
             return Err(key_error(
                 "budget",
                 format!(
@@ -243,13 +243,13 @@ pub fn job_spec(
     design: u32,
 ) -> Result<crate::engine::JobSpec, CliError> {
     methods::job_spec(&methods::DesignRequest {
-        method: method.name.to_owned(),
+        method: method.method,
         mission: mission.spec,
         budget: plan.config.budget,
         seed: super::design_seed(plan.config.seed, method.index, mission.index, design),
         non_elitist: false,
-        test: "f-test".to_owned(),
-        modules: if method.name == "arlequin" {
+        test: TestKind::FTest,
+        modules: if method.method == methods::Method::Arlequin {
             plan.modules.clone()
         } else {
             None

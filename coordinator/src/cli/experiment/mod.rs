@@ -18,7 +18,6 @@ mod run;
 mod stats;
 
 use super::CliError;
-use sim_core::rng::mix64;
 use std::path::PathBuf;
 
 /// Arguments of `arlequin experiment`.
@@ -55,8 +54,7 @@ pub struct ReportArgs {
 /// The seed of design `design` of method `method` (index in [`crate::methods::METHODS`]) on
 /// mission `mission` (index in [`sim_core::MISSIONS`]), in an experiment of seed `seed`.
 pub fn design_seed(seed: u64, method: usize, mission: usize, design: u32) -> u64 {
-    let cell = ((method as u64) << 48) | ((mission as u64) << 32) | u64::from(design);
-    mix64(seed ^ mix64(cell))
+    crate::seeds::study_design_seed(seed, method, mission, design)
 }
 
 /// Runs `arlequin experiment`.
@@ -123,6 +121,9 @@ mod tests {
                 }
             }
         }
-        assert_eq!(design_seed(7, 1, 0, 3), mix64(7 ^ mix64((1 << 48) | 3)));
+        assert_eq!(
+            design_seed(7, 1, 0, 3),
+            sim_core::rng::mix64(7 ^ sim_core::rng::mix64((1 << 48) | 3))
+        );
     }
 }

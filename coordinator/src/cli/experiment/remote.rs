@@ -10,7 +10,7 @@ use super::results::write_atomic;
 use crate::cli::CliError;
 use crate::cli::client::{ConnectArgs, Session};
 use crate::engine::JobSpec;
-use crate::methods::ArlequinJobOptions;
+use crate::methods::Method;
 use crate::optimizer::{Candidate, DesignResult};
 use crate::service::spec::job_spec_to_wire;
 use crate::store::{JobStatus, Store};
@@ -272,12 +272,9 @@ async fn follow_all(
 /// The design result of a finished job, its control software rebuilt from the wire (the
 /// elites' ids are their ranks: the coordinator does not send candidate ids).
 fn design_result(spec: &JobSpec, result: &v1::JobResult) -> Result<DesignResult, String> {
-    let modules = match spec.method.as_str() {
-        "arlequin" => {
-            let o: ArlequinJobOptions =
-                serde_json::from_value(spec.options.clone()).map_err(|e| e.to_string())?;
-            let networks: Result<Vec<Network>, String> = o
-                .modules
+    let modules = match spec.options.modules() {
+        Some(weights) => {
+            let networks: Result<Vec<Network>, String> = weights
                 .iter()
                 .map(|w| Network::from_slice(w).map_err(|e| e.to_string()))
                 .collect();
@@ -286,20 +283,22 @@ fn design_result(spec: &JobSpec, result: &v1::JobResult) -> Result<DesignResult,
                 .map_err(|_| "an Arlequin job needs six modules".to_owned())?;
             Some(Box::new(networks))
         }
-        _ => None,
+        None => None,
     };
     let mut elites = Vec::with_capacity(result.elites.len());
     for (rank, e) in result.elites.iter().enumerate() {
-        let control = match spec.method.as_str() {
-            "chocolate" => ControlSoftware::Fsm(parse_config(&e.text).map_err(|e| e.to_string())?),
-            "arlequin" => ControlSoftware::Arlequin {
+        let control = match spec.method() {
+            Method::Chocolate => {
+                ControlSoftware::Fsm(parse_config(&e.text).map_err(|e| e.to_string())?)
+            }
+            Method::Arlequin => ControlSoftware::Arlequin {
                 fsm: parse_arlequin_config(&e.text).map_err(|e| e.to_string())?,
                 modules: modules.clone().expect("set for arlequin"),
             },
-            "evostick" => ControlSoftware::Network(
+            Method::Evostick => ControlSoftware::Network(
                 Network::from_slice(&e.weights).map_err(|e| e.to_string())?,
             ),
-            other => return Err(format!("method {other} has no design result")),
+            Method::Modules => return Err("method modules has no design result".to_owned()),
         };
         elites.push(Candidate {
             id: rank as u64,

@@ -14,7 +14,6 @@ use crate::optimizer::{DesignResult, Progress};
 use crate::store::{Job, JobStatus, Store, StoredKey};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
-use sim_core::rng::derive_run_seed;
 use sim_core::{ControlSoftware, EvalKey, Evaluation, ModelParams, evaluate};
 use std::path::Path;
 use std::sync::Arc;
@@ -216,7 +215,11 @@ fn assess(
                 control: best.control.clone(),
                 mission: spec.mission,
                 model,
-                seed: derive_run_seed(spec.seed ^ 0xA55E_55ED_0000_0000, u64::from(i)),
+                seed: crate::seeds::run_seed(
+                    crate::seeds::Purpose::Assessment,
+                    spec.seed,
+                    u64::from(i),
+                ),
             })
             .collect();
         let (s, n) = scores_of(ctx, &keys, pool)?;

@@ -3,6 +3,7 @@
 
 use super::{JobRecord, Record, corrupt, finite};
 use crate::engine::JobSpec;
+use crate::methods::{Method, MethodOptions};
 use crate::optimizer::{Candidate, DesignResult};
 use crate::store::StoreError;
 use serde::{Deserialize, Serialize};
@@ -143,24 +144,28 @@ impl JobSpecRecord {
     /// The record of a spec.
     pub fn from_spec(s: &JobSpec) -> Result<JobSpecRecord, StoreError> {
         Ok(JobSpecRecord {
-            method: s.method.clone(),
+            method: s.method().name().to_owned(),
             mission: MissionRecord::from_spec(&s.mission)?,
             model: ModelRecord::from_params(&s.model)?,
             budget: s.budget,
             seed: s.seed,
-            options: s.options.clone(),
+            options: s.options.to_value(),
         })
     }
 
     /// The spec of a record.
     pub fn to_spec(&self) -> Result<JobSpec, StoreError> {
+        let corrupt = |detail: String| StoreError::Corrupt {
+            what: "job spec",
+            detail,
+        };
+        let method = Method::from_name(&self.method).map_err(corrupt)?;
         Ok(JobSpec {
-            method: self.method.clone(),
+            options: MethodOptions::from_value(method, &self.options).map_err(corrupt)?,
             mission: self.mission.to_spec()?,
             model: self.model.to_params(),
             budget: self.budget,
             seed: self.seed,
-            options: self.options.clone(),
         })
     }
 }

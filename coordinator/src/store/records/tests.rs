@@ -2,6 +2,8 @@
 
 use super::*;
 use crate::engine::JobSpec;
+use crate::irace::iterated::RacingOptions;
+use crate::methods::{MethodOptions, RacingJobOptions};
 use proptest::prelude::*;
 use sim_core::{MissionId, MissionSpec, ModelParams};
 
@@ -57,7 +59,7 @@ fn non_finite_values_are_refused_when_built() {
             Err(StoreError::Invalid { .. })
         ));
         let spec = JobSpec {
-            method: "chocolate".into(),
+            options: MethodOptions::Chocolate(RacingJobOptions::default()),
             mission: MissionSpec::new(MissionId::Foraging),
             model: ModelParams {
                 light_noise: bad,
@@ -65,7 +67,6 @@ fn non_finite_values_are_refused_when_built() {
             },
             budget: 10,
             seed: 1,
-            options: serde_json::Value::Null,
         };
         assert!(JobSpecRecord::from_spec(&spec).is_err());
     }
@@ -105,7 +106,9 @@ proptest! {
         option in any::<f64>().prop_filter("finite", |v| v.is_finite()),
     ) {
         let spec = JobSpec {
-            method: "chocolate".into(),
+            options: MethodOptions::Chocolate(RacingJobOptions {
+                racing: RacingOptions { confidence: option, ..RacingOptions::default() },
+            }),
             mission: MissionSpec { arena_scale: scale, ..MissionSpec::new(MissionId::AggregationXor) },
             model: ModelParams {
                 wheel_noise_sd: noise[0],
@@ -123,7 +126,6 @@ proptest! {
             },
             budget: 5000,
             seed,
-            options: serde_json::json!({ "x": option, "n": [1, 2] }),
         };
         let r = JobSpecRecord::from_spec(&spec).unwrap();
         let back: JobSpecRecord = serde_json::from_slice(&serde_json::to_vec(&r).unwrap()).unwrap();
