@@ -91,6 +91,10 @@ pub enum EngineError {
         /// What is wrong.
         message: String,
     },
+    /// The optimizer cannot go on (for example an iteration that cannot start). The job is
+    /// marked failed.
+    #[error("the design cannot go on: {0}")]
+    OptimizerFailed(String),
     /// The evaluator could not finish a batch. The job stays running (resumable).
     #[error(transparent)]
     Evaluator(#[from] EvaluatorError),
@@ -101,14 +105,30 @@ pub enum EngineError {
 }
 
 impl EngineError {
+    /// Whether the error ends the job for good (a bad spec, an optimizer that cannot go on, an
+    /// optimizer bug): resuming would fail again.
     fn fails_job(&self) -> bool {
         matches!(
             self,
             EngineError::InvalidSpec(_)
                 | EngineError::UnknownCandidate(_)
                 | EngineError::InvalidTask { .. }
+                | EngineError::OptimizerFailed(_)
                 | EngineError::Store(StoreError::CandidateConflict { .. })
         )
+    }
+}
+
+/// The status a job takes when its run ends with `error`: the one rule, used by the engine, the
+/// CLI and the service. A cancellation (asked for, or the error itself) marks it cancelled; an
+/// error that would recur marks it failed; anything else (workers gone, a store I/O error, a
+/// shutdown) leaves it running, to be resumed. `None` means "leave the status as it is".
+pub fn status_after(error: &EngineError, cancel_requested: bool) -> Option<JobStatus> {
+    match error {
+        _ if cancel_requested => Some(JobStatus::Cancelled),
+        EngineError::Cancelled => Some(JobStatus::Cancelled),
+        e if e.fails_job() => Some(JobStatus::Failed(e.to_string())),
+        _ => None,
     }
 }
 
@@ -153,11 +173,11 @@ pub async fn run<O: Optimizer, E: Evaluator>(
             reused: engine.reused,
         }),
         Err(e) => {
-            let status = match &e {
-                _ if finished => None,
-                EngineError::Cancelled => Some(JobStatus::Cancelled),
-                e if e.fails_job() => Some(JobStatus::Failed(e.to_string())),
-                _ => None,
+            // A finished job stays finished whatever its replay meets.
+            let status = if finished {
+                None
+            } else {
+                status_after(&e, cancel.load(Ordering::SeqCst))
             };
             // Best effort: the error being returned matters more than a failure to record it.
             if let Some(status) = status
@@ -218,6 +238,7 @@ impl Engine<'_> {
                     self.store.flush_async().await?;
                     return Ok(result);
                 }
+                Ask::Failed(reason) => return Err(EngineError::OptimizerFailed(reason)),
                 Ask::Evaluate {
                     new_candidates,
                     tasks,

@@ -40,19 +40,36 @@ pub enum Ask {
     },
     /// The design is finished.
     Done(DesignResult),
+    /// The design cannot go on (for example an iteration that cannot start): the job fails with
+    /// this reason.
+    Failed(String),
+}
+
+/// One final elite of a design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Elite {
+    /// The candidate.
+    pub candidate: Candidate,
+    /// Its mean score over the instances it was evaluated on.
+    pub mean_score: f64,
+    /// The runs behind that mean.
+    pub runs: u64,
 }
 
 /// The outcome of a design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesignResult {
-    /// The best candidate first, then the other final elites.
-    pub elites: Vec<Candidate>,
-    /// Mean score of each elite over the instances it was evaluated on (same order).
-    pub mean_scores: Vec<f64>,
-    /// Number of runs of each elite behind that mean.
-    pub runs: Vec<u64>,
+    /// The best elite first, then the other final elites.
+    pub elites: Vec<Elite>,
     /// Simulation runs used (one per task actually evaluated; reused results cost nothing).
     pub budget_used: u64,
+}
+
+impl DesignResult {
+    /// The best elite (none only for a design that ended without one).
+    pub fn best(&self) -> Option<&Elite> {
+        self.elites.first()
+    }
 }
 
 /// Progress counters an optimizer reports for progress bars and logs.

@@ -302,6 +302,7 @@ pub async fn generate_designs<E: Evaluator>(
                 .elites
                 .first()
                 .ok_or_else(|| EngineError::InvalidSpec("a design without a result".into()))?
+                .candidate
                 .control
                 .clone();
             let mean = reevaluate(plan, &spec, &control, store, evaluator).await?;

@@ -5,7 +5,7 @@
 use coordinator::engine::{self, EngineError, EngineOutcome, JobSpec};
 use coordinator::evaluator::{Evaluator, EvaluatorError, LocalEvaluator, ResultSender};
 use coordinator::methods::{EvoJobOptions, MethodOptions};
-use coordinator::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
+use coordinator::optimizer::{Ask, Candidate, DesignResult, Elite, Optimizer, Progress, Task};
 use coordinator::store::{JobStatus, Store};
 use sim_core::controllers::pfsm::parse_config;
 use sim_core::rng::{Rng, Stream};
@@ -76,9 +76,11 @@ impl Optimizer for RandomSearch {
         if self.generation == GENERATIONS {
             let (best, mean) = self.best.clone().unwrap();
             return Ask::Done(DesignResult {
-                elites: vec![best],
-                mean_scores: vec![mean],
-                runs: vec![SEEDS.len() as u64],
+                elites: vec![Elite {
+                    candidate: best,
+                    mean_score: mean,
+                    runs: SEEDS.len() as u64,
+                }],
                 budget_used: self.budget_used,
             });
         }
@@ -222,7 +224,7 @@ async fn a_design_is_deterministic_and_recorded() {
     assert_eq!(first.evaluated + first.reused, TASKS);
     // The elite is proposed again each generation: its runs come from the store.
     assert!(first.reused >= (GENERATIONS as u64 - 1) * SEEDS.len() as u64);
-    assert!(first.result.mean_scores[0] > 0.0);
+    assert!(first.result.elites[0].mean_score > 0.0);
 
     let dir = tempfile::tempdir().unwrap();
     let store = Store::open(dir.path()).unwrap();
@@ -437,6 +439,57 @@ async fn invalid_evaluations_fail_the_job() {
         assert!(matches!(status, JobStatus::Failed(m) if m.contains(expected)));
         assert_eq!(store.evaluation_count(), 0);
     }
+}
+
+/// An optimizer that cannot go on.
+struct Failing;
+
+impl Optimizer for Failing {
+    fn ask(&mut self) -> Ask {
+        Ask::Failed("no configuration can be sampled".into())
+    }
+    fn tell(&mut self, _: &[f64]) {}
+    fn progress(&self) -> Progress {
+        Progress::default()
+    }
+}
+
+#[tokio::test]
+async fn an_optimizer_that_cannot_go_on_fails_the_job() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    let job = store.create_job(&spec()).unwrap();
+    let counting = Counting::new(None);
+    let err = engine::run(
+        job,
+        &spec(),
+        Failing,
+        &store,
+        &counting,
+        &AtomicBool::new(false),
+        |_| {},
+    )
+    .await
+    .unwrap_err();
+    assert!(matches!(err, EngineError::OptimizerFailed(_)), "{err}");
+    let status = store.job(job).unwrap().unwrap().status;
+    assert!(
+        matches!(&status, JobStatus::Failed(m) if m.contains("no configuration")),
+        "{status:?}"
+    );
+    // The one status rule: cancellation wins, recurring errors fail, the rest is resumable.
+    assert_eq!(engine::status_after(&err, true), Some(JobStatus::Cancelled));
+    assert_eq!(
+        engine::status_after(
+            &EngineError::Evaluator(EvaluatorError("workers gone".into())),
+            false
+        ),
+        None
+    );
+    assert_eq!(
+        engine::status_after(&EngineError::Cancelled, false),
+        Some(JobStatus::Cancelled)
+    );
 }
 
 #[tokio::test]

@@ -40,6 +40,7 @@ fn drive(
     loop {
         match evo.ask() {
             Ask::Done(r) => return (r, batches, bests),
+            Ask::Failed(reason) => panic!("the design failed: {reason}"),
             Ask::Evaluate {
                 new_candidates,
                 tasks,
@@ -78,7 +79,7 @@ fn budget_generations_and_post_evaluation_are_accounted_exactly() {
         "the last population on 20 fresh seeds"
     );
     assert_eq!(result.budget_used, 20_000);
-    assert_eq!(result.runs[0], 20);
+    assert_eq!(result.elites[0].runs, 20);
     assert!(EvoStick::new(EvoOptions::default(), decode, 999, 1).is_err());
 }
 
@@ -104,7 +105,7 @@ fn elites_survive_and_fitness_improves() {
         g2[20..].iter().all(|id| !g1.contains(id)),
         "80 new offspring"
     );
-    assert!(result.mean_scores[0] >= result.mean_scores[19]);
+    assert!(result.elites[0].mean_score >= result.elites[19].mean_score);
 }
 
 #[test]

@@ -33,6 +33,7 @@ fn drive(mut opt: IteratedRacing) -> (DesignResult, Vec<Vec<Task>>) {
     loop {
         match opt.ask() {
             Ask::Done(r) => return (r, batches),
+            Ask::Failed(reason) => panic!("the design failed: {reason}"),
             Ask::Evaluate {
                 new_candidates,
                 tasks,
@@ -72,7 +73,12 @@ fn the_budget_is_never_exceeded_and_every_run_is_counted() {
         // irace stops only when the rest cannot pay for another race.
         assert!(told > budget / 2, "only {told} of {budget} used");
         assert!(!result.elites.is_empty() && result.elites.len() <= 9);
-        assert_eq!(result.elites.len(), result.mean_scores.len());
+        assert!(
+            result
+                .elites
+                .iter()
+                .all(|e| e.runs > 0 && e.mean_score.is_finite())
+        );
     }
 }
 
@@ -109,13 +115,13 @@ fn racing_finds_what_the_objective_rewards() {
         },
     ] {
         let (result, _) = drive(racing(6000, 5, options));
-        let best = fsm(&result.elites[0]);
+        let best = fsm(&result.elites[0].candidate);
         assert!(
             matches!(best.states[0].behaviour, BehaviourSpec::Phototaxis),
             "{}",
-            result.elites[0].text
+            result.elites[0].candidate.text
         );
-        assert!(result.mean_scores[0] > 1.5, "{:?}", result.mean_scores);
+        assert!(result.elites[0].mean_score > 1.5, "{:?}", result.elites[0]);
     }
 }
 

@@ -219,9 +219,11 @@ type DesignSummary = (String, f64, u64, u64);
 
 fn embedded_summary(r: &DesignResult) -> DesignSummary {
     (
-        r.elites.first().map(|c| c.text.clone()).unwrap_or_default(),
-        r.mean_scores.first().copied().unwrap_or(f64::NAN),
-        r.runs.first().copied().unwrap_or(0),
+        r.best()
+            .map(|e| e.candidate.text.clone())
+            .unwrap_or_default(),
+        r.best().map_or(f64::NAN, |e| e.mean_score),
+        r.best().map_or(0, |e| e.runs),
         r.budget_used,
     )
 }
@@ -309,8 +311,6 @@ impl Optimizer for SeedSweep {
         if self.asked == self.batches {
             return Ask::Done(DesignResult {
                 elites: Vec::new(),
-                mean_scores: Vec::new(),
-                runs: Vec::new(),
                 budget_used: self.size * self.batches,
             });
         }

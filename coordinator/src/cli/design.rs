@@ -8,7 +8,7 @@ use crate::engine::{self, EngineError, JobSpec};
 use crate::irace::iterated::TestKind;
 use crate::methods::{self, Method};
 use crate::optimizer::Progress;
-use crate::store::{JobStatus, Store};
+use crate::store::Store;
 use crate::summary::Summary;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
@@ -155,8 +155,11 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
         budget: spec.budget,
         budget_used: r.budget_used,
         seed: spec.seed,
-        best: r.elites.first().map(|c| c.text.clone()).unwrap_or_default(),
-        best_weights: r.elites.first().and_then(|c| match &c.control {
+        best: r
+            .best()
+            .map(|e| e.candidate.text.clone())
+            .unwrap_or_default(),
+        best_weights: r.best().and_then(|e| match &e.candidate.control {
             sim_core::ControlSoftware::Network(n) => Some(n.weights().to_vec()),
             _ => None,
         }),
@@ -166,17 +169,15 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
                 |p| p.display().to_string(),
             )
         }),
-        best_race_mean: r.mean_scores.first().copied().unwrap_or(f64::NAN),
-        best_race_runs: r.runs.first().copied().unwrap_or(0),
+        best_race_mean: r.best().map_or(f64::NAN, |e| e.mean_score),
+        best_race_runs: r.best().map_or(0, |e| e.runs),
         elites: r
             .elites
             .iter()
-            .zip(&r.mean_scores)
-            .zip(&r.runs)
-            .map(|((c, m), n)| Elite {
-                fsm: c.text.clone(),
-                race_mean: *m,
-                race_runs: *n,
+            .map(|e| Elite {
+                fsm: e.candidate.text.clone(),
+                race_mean: e.mean_score,
+                race_runs: e.runs,
             })
             .collect(),
         assessment,
@@ -289,13 +290,11 @@ fn run_engine(
                 ))
             ),
         }),
-        Err(e) => {
-            let _ = store.set_status(job, &JobStatus::Failed(e.to_string()));
-            Err(CliError {
-                code: 1,
-                message: e.to_string(),
-            })
-        }
+        // The engine has recorded the job's status (engine::status_after).
+        Err(e) => Err(CliError {
+            code: 1,
+            message: e.to_string(),
+        }),
     }
 }
 
@@ -318,7 +317,7 @@ fn assess(
     let model = super::options::model(&args.assess_model)?;
     let keys: Vec<EvalKey> = (0..args.assess)
         .map(|i| EvalKey {
-            control: best.control.clone(),
+            control: best.candidate.control.clone(),
             mission: spec.mission,
             model,
             seed: crate::seeds::run_seed(

@@ -16,7 +16,7 @@ mod operators;
 
 pub use operators::{WEIGHTS, initial_genome, mutate};
 
-use crate::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
+use crate::optimizer::{Ask, Candidate, DesignResult, Elite, Optimizer, Progress, Task};
 use serde::{Deserialize, Serialize};
 use sim_core::ControlSoftware;
 use sim_core::rng::Rng;
@@ -216,21 +216,18 @@ impl Optimizer for EvoStick {
                 }
             }
             Phase::PostEvaluation => {
-                let elites: Vec<Candidate> = order
+                let runs = self.seeds.len() as u64;
+                let elites = order
                     .iter()
                     .take(self.options.elites)
-                    .map(|&i| self.candidates[self.population[i] as usize].clone())
+                    .map(|&i| Elite {
+                        candidate: self.candidates[self.population[i] as usize].clone(),
+                        mean_score: means[i],
+                        runs,
+                    })
                     .collect();
-                let mean_scores = order
-                    .iter()
-                    .take(self.options.elites)
-                    .map(|&i| means[i])
-                    .collect();
-                let runs = vec![self.seeds.len() as u64; elites.len()];
                 self.result = Some(DesignResult {
                     elites,
-                    mean_scores,
-                    runs,
                     budget_used: self.runs,
                 });
                 self.phase = Phase::Done;

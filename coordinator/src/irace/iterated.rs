@@ -16,7 +16,7 @@ use super::race::{Race, RaceSettings, RaceStep};
 pub use super::stat_test::TestKind;
 use super::stat_test::TestOptions;
 use super::two_alive::TwoAliveRule;
-use crate::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
+use crate::optimizer::{Ask, Candidate, DesignResult, Elite, Optimizer, Progress, Task};
 use crate::space::{Configuration, ParamSpace};
 use sim_core::ControlSoftware;
 use sim_core::rng::Rng;
@@ -450,15 +450,20 @@ impl IteratedRacing {
     }
 
     fn finish(&mut self) {
-        let stats: Vec<(f64, u64)> = self.elites.iter().map(|&e| self.mean_score(e)).collect();
+        let elites = self
+            .elites
+            .iter()
+            .map(|&e| {
+                let (mean_score, runs) = self.mean_score(e);
+                Elite {
+                    candidate: self.known[e as usize].candidate.clone(),
+                    mean_score,
+                    runs,
+                }
+            })
+            .collect();
         self.done = Some(DesignResult {
-            elites: self
-                .elites
-                .iter()
-                .map(|&e| self.known[e as usize].candidate.clone())
-                .collect(),
-            mean_scores: stats.iter().map(|s| s.0).collect(),
-            runs: stats.iter().map(|s| s.1).collect(),
+            elites,
             budget_used: self.budget - self.remaining,
         });
     }
@@ -489,11 +494,7 @@ impl Optimizer for IteratedRacing {
                         self.finish();
                         continue;
                     }
-                    Err(e) => {
-                        tracing::error!(error = %e, "iteration could not start; the design ends here");
-                        self.finish();
-                        continue;
-                    }
+                    Err(e) => return Ask::Failed(format!("an iteration could not start: {e}")),
                 }
             }
             let racing = self.racing.as_mut().expect("a race");

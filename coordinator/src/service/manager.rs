@@ -11,7 +11,7 @@ use super::dispatch::{Dispatcher, RemoteEvaluator};
 use crate::engine::{self, EngineError, JobSpec};
 use crate::methods::{self, Method};
 use crate::modules::ModuleSet;
-use crate::optimizer::{Candidate, DesignResult, Progress};
+use crate::optimizer::{Candidate, DesignResult, Elite, Progress};
 use crate::pipeline::{self, ModulePlan};
 use crate::store::{Job, JobStatus, Store, StoreError};
 use sim_core::ControlSoftware;
@@ -178,17 +178,18 @@ impl JobManager {
         self.tracker.spawn(async move {
             let outcome = manager.drive(&job, &cancel, &updates).await;
             let cancelled = cancel.load(Ordering::SeqCst);
+            // engine::run records a design job's status itself; a module generation runs many
+            // designs, so its own status is recorded here, by the same rule.
             let status = match &outcome {
                 Ok(()) => None,
-                Err(_) if cancelled => Some(JobStatus::Cancelled),
-                Err(EngineError::Evaluator(e)) => {
-                    tracing::warn!(job = id, "job interrupted (resumable): {e}");
-                    None
-                }
-                Err(EngineError::Cancelled) => None,
                 Err(e) => {
-                    tracing::error!(job = id, "job failed: {e}");
-                    Some(JobStatus::Failed(e.to_string()))
+                    let status = engine::status_after(e, cancelled);
+                    match &status {
+                        Some(JobStatus::Failed(_)) => tracing::error!(job = id, "job failed: {e}"),
+                        Some(_) => {}
+                        None => tracing::warn!(job = id, "job interrupted (resumable): {e}"),
+                    }
+                    status.filter(|_| job.spec.method() == Method::Modules)
                 }
             };
             if let Some(status) = status
@@ -288,22 +289,16 @@ fn module_result(set: &ModuleSet, total: u64) -> DesignResult {
             .enumerate()
             .map(|(b, m)| {
                 let network = set.network(b);
-                Candidate {
-                    id: b as u64,
-                    text: format!("{}: {}", m.behaviour, print_network(&network)),
-                    control: ControlSoftware::Network(network),
+                Elite {
+                    candidate: Candidate {
+                        id: b as u64,
+                        text: format!("{}: {}", m.behaviour, print_network(&network)),
+                        control: ControlSoftware::Network(network),
+                    },
+                    mean_score: m.provenance.reevaluation_mean,
+                    runs: u64::from(m.provenance.reevaluations),
                 }
             })
-            .collect(),
-        mean_scores: set
-            .modules
-            .iter()
-            .map(|m| m.provenance.reevaluation_mean)
-            .collect(),
-        runs: set
-            .modules
-            .iter()
-            .map(|m| u64::from(m.provenance.reevaluations))
             .collect(),
         budget_used: total,
     }

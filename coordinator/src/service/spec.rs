@@ -268,13 +268,11 @@ pub fn result_to_wire(id: u64, r: &DesignResult) -> v1::JobResult {
     let elites = r
         .elites
         .iter()
-        .zip(&r.mean_scores)
-        .zip(&r.runs)
-        .map(|((c, mean), runs)| v1::Elite {
-            text: c.text.clone(),
-            mean_score: *mean,
-            runs: *runs,
-            weights: match &c.control {
+        .map(|e| v1::Elite {
+            text: e.candidate.text.clone(),
+            mean_score: e.mean_score,
+            runs: e.runs,
+            weights: match &e.candidate.control {
                 sim_core::ControlSoftware::Network(n) => n.weights().to_vec(),
                 _ => Vec::new(),
             },

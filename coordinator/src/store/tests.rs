@@ -5,7 +5,7 @@ use super::*;
 use crate::engine::JobSpec;
 use crate::irace::iterated::RacingOptions;
 use crate::methods::{MethodOptions, RacingJobOptions};
-use crate::optimizer::{Candidate, DesignResult};
+use crate::optimizer::{Candidate, DesignResult, Elite};
 use sim_core::controllers::pfsm::parse_config;
 use sim_core::{ControlSoftware, EvalKey, MissionId, MissionSpec, ModelParams};
 
@@ -234,9 +234,15 @@ fn records_read_back_equal() {
         assert_eq!(store.job(b).unwrap().unwrap().status, status);
     }
     let result = DesignResult {
-        elites: candidates[..2].to_vec(),
-        mean_scores: vec![0.1 + 0.2, 1.0 / 3.0],
-        runs: vec![3, 2],
+        elites: candidates[..2]
+            .iter()
+            .zip([(0.1 + 0.2, 3), (1.0 / 3.0, 2)])
+            .map(|(c, (mean_score, runs))| Elite {
+                candidate: c.clone(),
+                mean_score,
+                runs,
+            })
+            .collect(),
         budget_used: 9,
     };
     store.finish_job(a, &result).unwrap();

@@ -11,7 +11,7 @@ use crate::cli::CliError;
 use crate::cli::client::{ConnectArgs, Session};
 use crate::engine::JobSpec;
 use crate::methods::Method;
-use crate::optimizer::{Candidate, DesignResult};
+use crate::optimizer::{Candidate, DesignResult, Elite};
 use crate::service::spec::job_spec_to_wire;
 use crate::store::{JobStatus, Store};
 use indicatif::ProgressBar;
@@ -300,10 +300,14 @@ fn design_result(spec: &JobSpec, result: &v1::JobResult) -> Result<DesignResult,
             ),
             Method::Modules => return Err("method modules has no design result".to_owned()),
         };
-        elites.push(Candidate {
-            id: rank as u64,
-            control,
-            text: e.text.clone(),
+        elites.push(Elite {
+            candidate: Candidate {
+                id: rank as u64,
+                control,
+                text: e.text.clone(),
+            },
+            mean_score: e.mean_score,
+            runs: e.runs,
         });
     }
     if elites.is_empty() {
@@ -311,8 +315,6 @@ fn design_result(spec: &JobSpec, result: &v1::JobResult) -> Result<DesignResult,
     }
     Ok(DesignResult {
         elites,
-        mean_scores: result.elites.iter().map(|e| e.mean_score).collect(),
-        runs: result.elites.iter().map(|e| e.runs).collect(),
         budget_used: result.budget_used,
     })
 }

@@ -199,13 +199,16 @@ fn assess(
     result: &DesignResult,
     pool: &rayon::ThreadPool,
 ) -> Result<(DesignRecord, u64), CliError> {
-    let best = result.elites.first().ok_or_else(|| CliError {
-        code: 1,
-        message: format!(
-            "{} design {design} on {} has no result",
-            method.name, mission.name
-        ),
-    })?;
+    let best = result
+        .best()
+        .map(|e| &e.candidate)
+        .ok_or_else(|| CliError {
+            code: 1,
+            message: format!(
+                "{} design {design} on {} has no result",
+                method.name, mission.name
+            ),
+        })?;
     let seeds = plan.config.assessment_seeds;
     let mut simulated = 0;
     let mut scores = Vec::new();
@@ -238,8 +241,8 @@ fn assess(
             ControlSoftware::Network(n) => Some(n.weights().to_vec()),
             _ => None,
         },
-        final_mean: result.mean_scores.first().copied().unwrap_or(f64::NAN),
-        final_runs: result.runs.first().copied().unwrap_or(0),
+        final_mean: result.best().map_or(f64::NAN, |e| e.mean_score),
+        final_runs: result.best().map_or(0, |e| e.runs),
         budget_used: result.budget_used,
         design_model_scores,
         pseudo_reality_scores,

@@ -4,7 +4,7 @@
 use super::{JobRecord, Record, corrupt, finite};
 use crate::engine::JobSpec;
 use crate::methods::{Method, MethodOptions};
-use crate::optimizer::{Candidate, DesignResult};
+use crate::optimizer::{Candidate, DesignResult, Elite};
 use crate::store::StoreError;
 use serde::{Deserialize, Serialize};
 use sim_core::controllers::pfsm::{parse_config, print_config};
@@ -307,28 +307,46 @@ impl ResultRecord {
     /// The record of a result.
     pub fn from_result(r: &DesignResult) -> Result<ResultRecord, StoreError> {
         let mean_scores = r
-            .mean_scores
+            .elites
             .iter()
-            .map(|&m| finite(JobRecord::KIND, "mean score", m))
+            .map(|e| finite(JobRecord::KIND, "mean score", e.mean_score))
             .collect::<Result<_, _>>()?;
         Ok(ResultRecord {
-            elites: r.elites.iter().map(CandidateBody::from_candidate).collect(),
+            elites: r
+                .elites
+                .iter()
+                .map(|e| CandidateBody::from_candidate(&e.candidate))
+                .collect(),
             mean_scores,
-            runs: r.runs.clone(),
+            runs: r.elites.iter().map(|e| e.runs).collect(),
             budget_used: r.budget_used,
         })
     }
 
     /// The result of a record.
     pub fn to_result(&self) -> Result<DesignResult, StoreError> {
+        let n = self.elites.len();
+        if self.mean_scores.len() != n || self.runs.len() != n {
+            return Err(corrupt(
+                JobRecord::KIND,
+                format!(
+                    "result of {n} elites with {} mean scores and {} run counts",
+                    self.mean_scores.len(),
+                    self.runs.len()
+                ),
+            ));
+        }
+        let elites = (self.elites.iter().zip(&self.mean_scores).zip(&self.runs))
+            .map(|((c, &mean_score), &runs)| {
+                Ok(Elite {
+                    candidate: c.to_candidate(JobRecord::KIND)?,
+                    mean_score,
+                    runs,
+                })
+            })
+            .collect::<Result<_, StoreError>>()?;
         Ok(DesignResult {
-            elites: self
-                .elites
-                .iter()
-                .map(|c| c.to_candidate(JobRecord::KIND))
-                .collect::<Result<_, _>>()?,
-            mean_scores: self.mean_scores.clone(),
-            runs: self.runs.clone(),
+            elites,
             budget_used: self.budget_used,
         })
     }
