@@ -10,26 +10,23 @@
 //! - [`evo`]: EvoStick's evolutionary algorithm (ask/tell).
 //! - [`engine`]: the job engine: optimizer + store + evaluator, with resumption by replay.
 //! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
-//! - [`default_modules`]: the shipped module set Arlequin uses when none is given.
-//! - [`pipeline`]: the Arlequin module-generation pipeline (EvoStick designs, re-evaluations).
+//! - [`modules`]: Arlequin's module sets: the set file, parts, the generation pipeline, the
+//!   shipped set and the evidence.
 //! - [`seeds`]: every seed and stream the coordinator derives, by purpose.
-//! - [`summary`]: summary statistics of score samples.
+//! - [`stats`]: means, medians, quantiles, summaries and boxplot statistics of score samples.
 //! - [`service`]: the gRPC design service (`arlequin serve`): jobs, workers, dispatch.
 //! - [`cli`]: the `arlequin` command line.
 
 pub mod cli;
-pub mod default_modules;
 pub mod engine;
 pub mod evaluator;
 pub mod evo;
 pub mod irace;
 pub mod methods;
-pub mod module_parts;
 pub mod modules;
 pub mod optimizer;
-pub mod pipeline;
 pub mod seeds;
 pub mod service;
 pub mod space;
+pub mod stats;
 pub mod store;
-pub mod summary;

@@ -11,7 +11,7 @@ fn arlequin() -> Command {
 fn shipped() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("..")
-        .join(coordinator::default_modules::PATH)
+        .join(coordinator::modules::shipped::PATH)
 }
 
 /// Runs `args`, then `args --modules <shipped set>`, and returns both JSON outputs.
@@ -54,7 +54,7 @@ fn arlequin_design_defaults_to_the_shipped_set() {
         "--json",
     ]);
     assert!(default["best"].as_str().unwrap().starts_with("--nstates"));
-    let shipped_name = format!("{} (shipped)", coordinator::default_modules::PATH);
+    let shipped_name = format!("{} (shipped)", coordinator::modules::shipped::PATH);
     assert_eq!(default["modules"], shipped_name.as_str());
     for field in ["best", "budget_used", "elites", "assessment"] {
         assert_eq!(default[field], given[field], "{field}");
@@ -85,7 +85,7 @@ fn eval_arlequin_defaults_to_the_shipped_set() {
     assert_eq!(default["runs"], given["runs"]);
     assert_eq!(
         default["modules"],
-        format!("{} (shipped)", coordinator::default_modules::PATH)
+        format!("{} (shipped)", coordinator::modules::shipped::PATH)
     );
     // Without --arlequin the same string is Chocolate's hand-coded phototaxis.
     let o = arlequin().args(base).output().unwrap();

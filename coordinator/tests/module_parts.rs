@@ -71,7 +71,7 @@ fn merged_parts_equal_the_whole_generation_and_bad_parts_are_refused() {
         "7",
         Some("exploration,phototaxis,anti-phototaxis,attraction"),
     );
-    let parts = coordinator::module_parts::ModuleParts::read(path("a.json")).unwrap();
+    let parts = coordinator::modules::parts::ModuleParts::read(path("a.json")).unwrap();
     let names: Vec<&str> = parts.modules.iter().map(|m| m.behaviour.as_str()).collect();
     assert_eq!(names, ["stop", "repulsion"], "behaviour-id order");
     assert_eq!(parts.plan.seed, 7);
@@ -105,7 +105,7 @@ fn merged_parts_equal_the_whole_generation_and_bad_parts_are_refused() {
     let four = Some("exploration,phototaxis,anti-phototaxis,attraction");
     generate_with(&path("d0.json"), "7", four, &["--design-range", "0..1"]);
     generate_with(&path("d1.json"), "7", four, &["--design-range", "1..2"]);
-    let d0 = coordinator::module_parts::ModuleParts::read(path("d0.json")).unwrap();
+    let d0 = coordinator::modules::parts::ModuleParts::read(path("d0.json")).unwrap();
     assert!(d0.modules.is_empty());
     assert_eq!(d0.designs.len(), 4);
     let (code, err) = merge(
@@ -204,7 +204,7 @@ fn merged_parts_equal_the_whole_generation_and_bad_parts_are_refused() {
         let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
         edit(&mut v);
         std::fs::write(path("edited.json"), v.to_string()).unwrap();
-        let err = coordinator::module_parts::ModuleParts::read(path("edited.json"))
+        let err = coordinator::modules::parts::ModuleParts::read(path("edited.json"))
             .unwrap_err()
             .to_string();
         assert!(

@@ -11,10 +11,10 @@
 
 use std::path::{Path, PathBuf};
 
-use coordinator::default_modules;
-use coordinator::module_parts::{ModuleParts, merge};
 use coordinator::modules::ModuleSet;
-use coordinator::pipeline::ModulePlan;
+use coordinator::modules::parts::{ModuleParts, merge};
+use coordinator::modules::pipeline::ModulePlan;
+use coordinator::modules::shipped;
 
 /// The plan of `arlequin modules generate --seed 1` with every default, on model `model_version`.
 const fn paper_plan(model_version: u32) -> ModulePlan {
@@ -85,8 +85,8 @@ fn the_model_2_parts_are_of_the_paper_plan_and_become_the_default_once_complete(
                     merged, shipped,
                     "data/modules/paper-seed1.json is not the merge of the parts"
                 );
-                assert_eq!(default_modules::PATH, "data/modules/paper-seed1.json");
-                assert_eq!(default_modules::set(), shipped);
+                assert_eq!(shipped::PATH, "data/modules/paper-seed1.json");
+                assert_eq!(shipped::set(), shipped);
                 return;
             }
             // Incomplete is fine while the set is being generated; overlaps are not.
@@ -94,10 +94,7 @@ fn the_model_2_parts_are_of_the_paper_plan_and_become_the_default_once_complete(
         }
     }
     // Until then the default is the earlier run, labelled by its model version.
-    assert_eq!(
-        default_modules::PATH,
-        "data/modules/model1/paper-seed1.json"
-    );
+    assert_eq!(shipped::PATH, "data/modules/model1/paper-seed1.json");
     assert!(
         !complete.exists(),
         "a complete set must be the merge of complete parts"

@@ -177,7 +177,7 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
                     bar.inc(1);
                 }
                 times.sort_by(f64::total_cmp);
-                let median = crate::summary::quantile_sorted(&times, 0.5);
+                let median = crate::stats::quantile_sorted(&times, 0.5);
                 let steps = f64::from(n) * f64::from(mission.ticks);
                 rows.push(Row {
                     mission: m.name(),

@@ -8,8 +8,8 @@ use crate::engine::{self, EngineError, JobSpec};
 use crate::irace::iterated::TestKind;
 use crate::methods::{self, Method};
 use crate::optimizer::Progress;
+use crate::stats::Summary;
 use crate::store::Store;
-use crate::summary::Summary;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -110,7 +110,7 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
     // (methods::job_spec refuses one given to them).
     let modules = if args.modules.is_some() || args.method == Method::Arlequin {
         Some(
-            crate::default_modules::weights_or_default(args.modules.as_deref())
+            crate::modules::shipped::weights_or_default(args.modules.as_deref())
                 .map_err(|e| CliError::usage(e.to_string()))?,
         )
     } else {
@@ -165,7 +165,7 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
         }),
         modules: (spec.method() == Method::Arlequin).then(|| {
             args.modules.as_ref().map_or_else(
-                || format!("{} (shipped)", crate::default_modules::PATH),
+                || format!("{} (shipped)", crate::modules::shipped::PATH),
                 |p| p.display().to_string(),
             )
         }),

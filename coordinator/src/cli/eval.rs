@@ -3,7 +3,7 @@
 
 use super::CliError;
 use super::options::{MissionArgs, thread_pool};
-use crate::summary::Summary;
+use crate::stats::Summary;
 use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::controllers::neural::print_network;
@@ -144,7 +144,7 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
         },
         modules: match &control {
             ControlSoftware::Arlequin { .. } => Some(args.modules.as_ref().map_or_else(
-                || format!("{} (shipped)", crate::default_modules::PATH),
+                || format!("{} (shipped)", crate::modules::shipped::PATH),
                 |p| p.display().to_string(),
             )),
             _ => None,

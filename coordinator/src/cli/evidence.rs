@@ -1,32 +1,15 @@
-//! `arlequin modules evidence`: whether each module does what its name says. For each behaviour,
-//! its training objective over the same fresh seeds for the generated module, Chocolate's
-//! hand-coded behaviour with typical parameters (exploration tau 50, attraction and repulsion
-//! alpha 3) as a one-state PFSM, and random networks (one per seed, weights uniform in [-5, 5]);
-//! printed as a Markdown table (or JSON).
+//! `arlequin modules evidence`: the rows of `coordinator::modules::evidence` for a module set or
+//! a parts file, printed as a Markdown table (or JSON).
 
 use super::CliError;
 use super::modules::TRAINING_MISSIONS;
 use super::options::{mission_spec, thread_pool};
-use crate::seeds::{self, Purpose};
-use crate::summary::Summary;
-use rayon::prelude::*;
-use serde::Serialize;
+use crate::modules::evidence::{EvidenceRow, evidence_row, modules_of_parts};
+use crate::stats::Summary;
 use sim_core::controllers::neural::Network;
-use sim_core::controllers::pfsm::parse_config;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
 use sim_core::missions::DEFAULT_ROBOTS;
-use sim_core::{ControlSoftware, EvalKey, ModelParams, evaluate};
 use std::path::PathBuf;
-
-/// Chocolate's behaviour `k` as a one-state PFSM, with typical parameters.
-const CHOCOLATE: [&str; 6] = [
-    "--nstates 1 --s0 0 --rwm0 50",
-    "--nstates 1 --s0 1",
-    "--nstates 1 --s0 2",
-    "--nstates 1 --s0 3",
-    "--nstates 1 --s0 4 --att0 3",
-    "--nstates 1 --s0 5 --rep0 3",
-];
 
 /// Arguments of `arlequin modules evidence`.
 #[derive(Debug, clap::Args)]
@@ -58,99 +41,40 @@ pub struct EvidenceArgs {
     json: bool,
 }
 
-#[derive(Debug, Serialize)]
-struct Row {
-    behaviour: &'static str,
-    mission: &'static str,
-    module: Summary,
-    chocolate: Summary,
-    random: Summary,
-}
-
 /// Runs the command.
 pub fn run(args: EvidenceArgs) -> Result<(), CliError> {
     let usage = |e: crate::modules::ModuleError| CliError::usage(e.to_string());
     // (behaviour id, module) of each row.
     let modules: Vec<(usize, Network)> = match &args.parts {
         Some(path) => {
-            let parts = crate::module_parts::ModuleParts::read(path).map_err(usage)?;
+            let parts = crate::modules::parts::ModuleParts::read(path).map_err(usage)?;
             if parts.modules.is_empty() {
                 return Err(CliError::usage(format!(
                     "--parts {}: holds single designs only, no module; merge the designs first",
                     path.display()
                 )));
             }
-            parts
-                .modules
-                .iter()
-                .map(|m| {
-                    let id = BEHAVIOUR_NAMES
-                        .iter()
-                        .position(|b| *b == m.behaviour)
-                        .expect("validated parts hold known behaviours");
-                    let network = Network::from_slice(&m.weights).expect("validated weights");
-                    (id, network)
-                })
-                .collect()
+            modules_of_parts(&parts)
         }
         None => {
             let set =
-                crate::default_modules::read_or_default(args.modules.as_deref()).map_err(usage)?;
+                crate::modules::shipped::read_or_default(args.modules.as_deref()).map_err(usage)?;
             (0..BEHAVIOUR_NAMES.len())
                 .map(|b| (b, set.network(b)))
                 .collect()
         }
     };
     let pool = thread_pool(args.threads)?;
-    let mut rows = Vec::new();
+    let mut rows: Vec<EvidenceRow> = Vec::new();
     for (b, network) in modules {
         let id = TRAINING_MISSIONS[b];
         let duration = args
             .duration
             .unwrap_or_else(|| f64::from(id.default_duration_s()));
         let mission = mission_spec(id, args.robots, duration)?;
-        let seeds: Vec<u64> = (0..args.seeds)
-            .map(|i| seeds::run_seed(Purpose::Evidence, args.seed, u64::from(i)))
-            .collect();
-        let chocolate =
-            ControlSoftware::Fsm(parse_config(CHOCOLATE[b]).expect("valid built-in PFSM"));
-        let module = ControlSoftware::Network(network);
-        let random = |i: usize| {
-            let mut rng = seeds::evidence_network_rng(args.seed, b, i);
-            let w: [f64; 50] = std::array::from_fn(|_| rng.uniform_range(-5.0, 5.0));
-            ControlSoftware::Network(Network::new(w).expect("weights in range"))
-        };
-        let score = |control: ControlSoftware, seed: u64| {
-            evaluate(&EvalKey {
-                control,
-                mission,
-                model: ModelParams::DESIGN,
-                seed,
-            })
-            .map(|e| e.score)
-            .map_err(|e| e.to_string())
-        };
-        let run = |make: &(dyn Fn(usize) -> ControlSoftware + Sync)| -> Result<Summary, CliError> {
-            let scores: Result<Vec<f64>, String> = pool.install(|| {
-                seeds
-                    .par_iter()
-                    .enumerate()
-                    .map(|(i, &s)| score(make(i), s))
-                    .collect()
-            });
-            let scores = scores.map_err(|e| CliError {
-                code: 1,
-                message: e,
-            })?;
-            Ok(Summary::of(&scores).expect("at least one seed"))
-        };
-        rows.push(Row {
-            behaviour: BEHAVIOUR_NAMES[b],
-            mission: id.name(),
-            module: run(&|_| module.clone())?,
-            chocolate: run(&|_| chocolate.clone())?,
-            random: run(&random)?,
-        });
+        let row = evidence_row(b, network, mission, args.seeds, args.seed, &pool)
+            .map_err(|message| CliError { code: 1, message })?;
+        rows.push(row);
     }
     if args.json {
         println!(

@@ -7,9 +7,9 @@
 
 use super::CliError;
 use super::options::{engine_parts, mission_spec, store_dir, thread_pool};
-use crate::module_parts::{self, DesignPart, ModuleParts};
+use crate::modules::parts::{self, DesignPart, ModuleParts};
+use crate::modules::pipeline::{self, ModulePlan};
 use crate::modules::{Module, ModuleSet, Provenance};
-use crate::pipeline::{self, ModulePlan};
 use crate::store::Store;
 use rayon::prelude::*;
 use sim_core::controllers::neural::Network;
@@ -20,7 +20,7 @@ use sim_core::{ControlSoftware, EvalKey, ModelParams, evaluate};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
-pub use crate::pipeline::TRAINING_MISSIONS;
+pub use crate::modules::pipeline::TRAINING_MISSIONS;
 
 /// Arguments of `arlequin modules`.
 #[derive(Debug, clap::Args)]
@@ -136,7 +136,7 @@ pub fn run(args: ModulesArgs) -> Result<(), CliError> {
         ModulesCommand::Evidence(e) => super::evidence::run(e),
         ModulesCommand::Merge { parts, out } => merge(&parts, &out),
         ModulesCommand::ExportNeat { modules, dir } => {
-            let set = crate::default_modules::read_or_default(modules.as_deref())
+            let set = crate::modules::shipped::read_or_default(modules.as_deref())
                 .map_err(|e| CliError::usage(e.to_string()))?;
             for p in set
                 .export_neat_all(&dir)
@@ -329,7 +329,7 @@ fn merge(files: &[PathBuf], out: &std::path::Path) -> Result<(), CliError> {
         .map(|f| ModuleParts::read(f).map(|p| (f.display().to_string(), p)))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| CliError::usage(e.to_string()))?;
-    let set = module_parts::merge(&parts).map_err(|e| CliError::usage(e.to_string()))?;
+    let set = parts::merge(&parts).map_err(|e| CliError::usage(e.to_string()))?;
     set.write(out).map_err(|e| CliError::usage(e.to_string()))?;
     print_modules(&set.modules);
     println!("wrote {}", out.display());

@@ -127,7 +127,7 @@ pub fn control_software(
     let arlequin = arlequin || modules.is_some();
     let control = match (fsm, network, arlequin) {
         (Some(text), _, true) => {
-            let set = crate::default_modules::read_or_default(modules)
+            let set = crate::modules::shipped::read_or_default(modules)
                 .map_err(|e| CliError::usage(e.to_string()))?;
             ControlSoftware::Arlequin {
                 fsm: parse_arlequin_config(text).map_err(fsm_error)?,

@@ -58,10 +58,7 @@ pub fn tie_term(values: &[f64]) -> f64 {
         .sum()
 }
 
-/// Arithmetic mean; NaN for an empty slice.
-pub fn mean(values: &[f64]) -> f64 {
-    values.iter().sum::<f64>() / values.len() as f64
-}
+pub use crate::stats::{mean, median};
 
 /// Sample variance with denominator `n - 1` (R's `var`); NaN when `n < 2`.
 pub fn sample_variance(values: &[f64]) -> f64 {
@@ -71,22 +68,6 @@ pub fn sample_variance(values: &[f64]) -> f64 {
     }
     let m = mean(values);
     values.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1) as f64
-}
-
-/// Median (the mean of the two middle values for an even count, as R's `median`); NaN for an
-/// empty slice.
-pub fn median(values: &[f64]) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    let mut sorted = values.to_vec();
-    sorted.sort_by(cmp_f64);
-    let n = sorted.len();
-    if n % 2 == 1 {
-        sorted[n / 2]
-    } else {
-        (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0
-    }
 }
 
 /// Index of the minimum of `values`, the first one on ties (R's `which.min`); `None` if empty.

@@ -11,7 +11,7 @@ pub use build::{BoxedOptimizer, chocolate_decoder, evostick_decoder, optimizer};
 use crate::engine::JobSpec;
 use crate::evo::EvoOptions;
 use crate::irace::iterated::{RacingOptions, TestKind};
-use crate::pipeline::ModulePlan;
+use crate::modules::pipeline::ModulePlan;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 

@@ -4,8 +4,8 @@
 use crate::engine::JobSpec;
 use crate::irace::iterated::TestKind;
 use crate::methods::{self, DesignRequest, Method, MethodOptions};
+use crate::modules::pipeline::ModulePlan;
 use crate::optimizer::{DesignResult, Progress};
-use crate::pipeline::ModulePlan;
 use crate::store::JobStatus;
 use proto::v1;
 use sim_core::missions::{DEFAULT_ROBOTS, MissionId, MissionSpec};

@@ -91,7 +91,7 @@ impl SubmitArgs {
     fn spec(&self) -> Result<v1::JobSpec, CliError> {
         // Arlequin without --modules sends the shipped module set.
         let modules = if self.modules.is_some() || self.method == Method::Arlequin {
-            crate::default_modules::weights_or_default(self.modules.as_deref())
+            crate::modules::shipped::weights_or_default(self.modules.as_deref())
                 .map_err(|e| CliError::usage(e.to_string()))?
                 .into_iter()
                 .map(|weights| v1::Network { weights })

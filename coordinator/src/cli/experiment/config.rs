@@ -190,7 +190,7 @@ pub fn validate(config: Config) -> Result<Plan, CliError> {
     }
     let modules = if list.iter().any(|m| m.method == methods::Method::Arlequin) {
         // A path is relative to the current directory; none means the shipped set.
-        let weights = crate::default_modules::weights_or_default(config.modules.as_deref())
+        let weights = crate::modules::shipped::weights_or_default(config.modules.as_deref())
             .map_err(|e| key_error("modules", e))?;
         Some(weights)
     } else {

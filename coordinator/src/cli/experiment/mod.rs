@@ -15,7 +15,6 @@ mod remote;
 mod report;
 mod results;
 mod run;
-mod stats;
 
 use super::CliError;
 use std::path::PathBuf;

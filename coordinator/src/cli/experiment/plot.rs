@@ -4,8 +4,8 @@
 //! with the bundled DejaVu Sans font.
 
 use super::report::{MissionReport, Report};
-use super::stats::BoxStats;
 use crate::cli::CliError;
+use crate::stats::BoxStats;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

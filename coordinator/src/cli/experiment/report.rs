@@ -4,9 +4,9 @@
 //! design; written as `report.md` and `report.html`.
 
 use super::results::{DesignRecord, Results, write_atomic};
-use super::stats::BoxStats;
 use crate::cli::CliError;
 use crate::irace::wilcoxon::{SignedRankMethod, pseudo_median, signed_rank_test};
+use crate::stats::BoxStats;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

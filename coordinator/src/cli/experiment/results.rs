@@ -61,8 +61,13 @@ pub struct DesignRecord {
     pub pseudo_reality_scores: Vec<f64>,
 }
 
+/// The mean of a record's scores (0 for none, which a finished study never has).
 fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len().max(1) as f64
+    if v.is_empty() {
+        0.0
+    } else {
+        crate::stats::mean(v)
+    }
 }
 
 impl DesignRecord {

@@ -1,6 +1,36 @@
-//! Summary statistics of a sample of scores: mean, standard deviation, median and quartiles.
+//! The statistics of samples of scores, in one place: the mean, R's median, quantiles by R's
+//! default rule (type 7), the summary the reports print ([`Summary`]) and the numbers of a
+//! notched boxplot ([`boxplot::BoxStats`]). The race tests' rank statistics are in
+//! `crate::irace` and use these.
 
+pub mod boxplot;
+
+pub use boxplot::BoxStats;
 use serde::Serialize;
+
+/// Arithmetic mean; NaN for an empty slice.
+pub fn mean(values: &[f64]) -> f64 {
+    values.iter().sum::<f64>() / values.len() as f64
+}
+
+/// Median as R's `median`: the middle value, or the mean of the two middle values for an even
+/// count; NaN for an empty slice. (The quartiles of [`Summary`] and [`BoxStats`] are R's
+/// `quantile` type 7, whose 0.5 quantile is the same number up to the last bit.)
+pub fn median(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    // A stable sort that takes -0 and +0 as equal (they keep their order), as the race tests
+    // have always sorted.
+    let mut sorted = values.to_vec();
+    sorted.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    let n = sorted.len();
+    if n % 2 == 1 {
+        sorted[n / 2]
+    } else {
+        (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0
+    }
+}
 
 /// Five numbers and the moments of a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

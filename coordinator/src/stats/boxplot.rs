@@ -2,7 +2,7 @@
 //! McGill, Tukey and Larsen 1978, as R's `boxplot.stats`) and whiskers to the most extreme
 //! data within 1.5 IQR of the box, with the points beyond them.
 
-use crate::summary::quantile_sorted;
+use super::quantile_sorted;
 use serde::Serialize;
 
 /// The numbers a notched boxplot draws.

@@ -18,8 +18,8 @@
 //! file. A parts file is never read as a module set (its `format` differs), so a partial set
 //! cannot be used by mistake.
 
+use crate::modules::pipeline::{DesignOutcome, ModulePlan, choose_module};
 use crate::modules::{self, Module, ModuleError, ModuleSet, N_MODULES};
-use crate::pipeline::{DesignOutcome, ModulePlan, choose_module};
 use serde::{Deserialize, Serialize};
 use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
@@ -47,7 +47,7 @@ pub struct ModuleParts {
     pub designs: Vec<DesignPart>,
 }
 
-/// One design of a behaviour: what [`crate::pipeline::choose_module`] needs of it.
+/// One design of a behaviour: what [`crate::modules::pipeline::choose_module`] needs of it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DesignPart {

@@ -16,7 +16,7 @@ use std::path::Path;
 pub const PATH: &str = "data/modules/model1/paper-seed1.json";
 
 /// The text of [`PATH`], as the repository holds it.
-pub const TEXT: &str = include_str!("../../data/modules/model1/paper-seed1.json");
+pub const TEXT: &str = include_str!("../../../data/modules/model1/paper-seed1.json");
 
 /// The shipped module set.
 ///

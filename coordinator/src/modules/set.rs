@@ -84,7 +84,7 @@ pub struct Provenance {
     pub mission: String,
     /// The simulation model version the designs ran on. Absent in sets written before model
     /// version 2, whose modules are of model 1.
-    #[serde(default = "crate::pipeline::model_version_before_the_field")]
+    #[serde(default = "crate::modules::pipeline::model_version_before_the_field")]
     pub model_version: u32,
 }
 
