@@ -12,8 +12,12 @@
 //! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
 //! - [`modules`]: Arlequin's module sets: the set file, parts, the generation pipeline, the
 //!   shipped set and the evidence.
+//! - [`failure`]: a failure as a command reports it (message and exit code).
+//! - [`local`]: running in this process: checked mission options, thread pools, the embedded
+//!   engine's parts.
 //! - [`seeds`]: every seed and stream the coordinator derives, by purpose.
 //! - [`stats`]: means, medians, quantiles, summaries and boxplot statistics of score samples.
+//! - [`study`]: a study of every method on every mission (configuration, runner, results).
 //! - [`service`]: the gRPC design service (`arlequin serve`): jobs, workers, dispatch.
 //! - [`cli`]: the `arlequin` command line.
 
@@ -21,7 +25,9 @@ pub mod cli;
 pub mod engine;
 pub mod evaluator;
 pub mod evo;
+pub mod failure;
 pub mod irace;
+pub mod local;
 pub mod methods;
 pub mod modules;
 pub mod optimizer;
@@ -30,3 +36,4 @@ pub mod service;
 pub mod space;
 pub mod stats;
 pub mod store;
+pub mod study;

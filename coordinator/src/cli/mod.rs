@@ -65,33 +65,8 @@ enum Command {
     Cancel(client::CancelArgs),
 }
 
-/// A failure with its exit code: 2 for bad input, 1 for everything else.
-#[derive(Debug)]
-pub struct CliError {
-    /// Exit code.
-    pub code: u8,
-    /// What went wrong, printed after "error: ".
-    pub message: String,
-}
-
-impl CliError {
-    /// Bad input (exit code 2).
-    pub fn usage(message: impl Into<String>) -> Self {
-        CliError {
-            code: 2,
-            message: message.into(),
-        }
-    }
-}
-
-impl From<anyhow::Error> for CliError {
-    fn from(e: anyhow::Error) -> Self {
-        CliError {
-            code: 1,
-            message: format!("{e:#}"),
-        }
-    }
-}
+/// A failure with its exit code (the library's [`crate::failure::Failure`]).
+pub use crate::failure::Failure as CliError;
 
 /// Entry point of the binary.
 pub fn main() -> ExitCode {

@@ -1,8 +1,8 @@
 //! Options shared by the commands that run simulations: mission, robots, duration, threads.
 
 use super::CliError;
-use sim_core::missions::{DEFAULT_ROBOTS, MAX_DURATION_S, MissionId, MissionSpec};
-use sim_core::params::TICKS_PER_SECOND;
+pub use crate::local::{engine_parts, mission_spec, model, store_dir, thread_pool};
+use sim_core::missions::{DEFAULT_ROBOTS, MissionId, MissionSpec};
 
 /// Mission options as given on the command line.
 #[derive(Debug, Clone, clap::Args)]
@@ -27,87 +27,6 @@ impl MissionArgs {
             .duration
             .unwrap_or_else(|| f64::from(id.default_duration_s()));
         mission_spec(id, self.robots, duration)
-    }
-}
-
-/// Builds and validates a mission spec; the error names the bad option and the allowed values.
-pub fn mission_spec(id: MissionId, robots: u32, duration_s: f64) -> Result<MissionSpec, CliError> {
-    let ticks = duration_s * f64::from(TICKS_PER_SECOND);
-    if !ticks.is_finite() || ticks < 1.0 || (ticks - ticks.round()).abs() > 1e-6 {
-        return Err(CliError::usage(format!(
-            "--duration {duration_s}: must be a positive multiple of the 0.1 s control step"
-        )));
-    }
-    if duration_s > f64::from(MAX_DURATION_S) {
-        return Err(CliError::usage(format!(
-            "--duration {duration_s}: at most {MAX_DURATION_S} s"
-        )));
-    }
-    let spec = MissionSpec {
-        robots,
-        ticks: ticks.round() as u32,
-        ..MissionSpec::new(id)
-    };
-    spec.validate()
-        .map_err(|e| CliError::usage(format!("invalid mission options: {e}")))?;
-    Ok(spec)
-}
-
-/// Builds a rayon pool with `threads` threads (0 = all cores).
-pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, CliError> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| CliError {
-            code: 1,
-            message: format!("cannot start the thread pool: {e}"),
-        })
-}
-
-/// The embedded engine's pieces: a small tokio runtime (the engine itself is light) and the
-/// in-process evaluator with `threads` simulation threads (0 = one per core).
-pub fn engine_parts(
-    threads: usize,
-) -> Result<
-    (
-        tokio::runtime::Runtime,
-        crate::evaluator::local::LocalEvaluator,
-    ),
-    CliError,
-> {
-    let internal = |message: String| CliError { code: 1, message };
-    let evaluator = crate::evaluator::local::LocalEvaluator::new(threads)
-        .map_err(|e| internal(e.to_string()))?;
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .map_err(|e| internal(format!("cannot start the runtime: {e}")))?;
-    Ok((runtime, evaluator))
-}
-
-/// A store directory: the one given, or a fresh temporary one (then `true`: delete it after).
-pub fn store_dir(given: &Option<std::path::PathBuf>, purpose: &str) -> (std::path::PathBuf, bool) {
-    match given {
-        Some(d) => (d.clone(), false),
-        None => {
-            let nanos = std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map_or(0, |d| d.as_nanos());
-            let name = format!("arlequin-{purpose}-{}-{nanos}", std::process::id());
-            (std::env::temp_dir().join(name), true)
-        }
-    }
-}
-
-/// The simulation model named on the command line: `design` or `pseudo-reality`.
-pub fn model(name: &str) -> Result<sim_core::ModelParams, CliError> {
-    match name {
-        "design" => Ok(sim_core::ModelParams::DESIGN),
-        "pseudo-reality" => Ok(sim_core::ModelParams::PSEUDO_REALITY),
-        other => Err(CliError::usage(format!(
-            "--model {other}: allowed design, pseudo-reality"
-        ))),
     }
 }
 

@@ -5,9 +5,12 @@ use crate::engine::JobSpec;
 use crate::irace::iterated::TestKind;
 use crate::methods::{self, DesignRequest, Method, MethodOptions};
 use crate::modules::pipeline::ModulePlan;
-use crate::optimizer::{DesignResult, Progress};
+use crate::optimizer::{Candidate, DesignResult, Elite, Progress};
 use crate::store::JobStatus;
 use proto::v1;
+use sim_core::ControlSoftware;
+use sim_core::controllers::neural::Network;
+use sim_core::controllers::pfsm::{parse_arlequin_config, parse_config};
 use sim_core::missions::{DEFAULT_ROBOTS, MissionId, MissionSpec};
 use sim_core::params::TICKS_PER_SECOND;
 use tonic::Status;
@@ -284,4 +287,53 @@ pub fn result_to_wire(id: u64, r: &DesignResult) -> v1::JobResult {
         budget_used: r.budget_used,
         module_set_json: String::new(),
     }
+}
+/// The design result of a finished job, its control software rebuilt from the wire (the
+/// elites' ids are their ranks: the coordinator does not send candidate ids).
+pub fn result_from_wire(spec: &JobSpec, result: &v1::JobResult) -> Result<DesignResult, String> {
+    let modules = match spec.options.modules() {
+        Some(weights) => {
+            let networks: Result<Vec<Network>, String> = weights
+                .iter()
+                .map(|w| Network::from_slice(w).map_err(|e| e.to_string()))
+                .collect();
+            let networks: [Network; 6] = networks?
+                .try_into()
+                .map_err(|_| "an Arlequin job needs six modules".to_owned())?;
+            Some(Box::new(networks))
+        }
+        None => None,
+    };
+    let mut elites = Vec::with_capacity(result.elites.len());
+    for (rank, e) in result.elites.iter().enumerate() {
+        let control = match spec.method() {
+            Method::Chocolate => {
+                ControlSoftware::Fsm(parse_config(&e.text).map_err(|e| e.to_string())?)
+            }
+            Method::Arlequin => ControlSoftware::Arlequin {
+                fsm: parse_arlequin_config(&e.text).map_err(|e| e.to_string())?,
+                modules: modules.clone().expect("set for arlequin"),
+            },
+            Method::Evostick => ControlSoftware::Network(
+                Network::from_slice(&e.weights).map_err(|e| e.to_string())?,
+            ),
+            Method::Modules => return Err("method modules has no design result".to_owned()),
+        };
+        elites.push(Elite {
+            candidate: Candidate {
+                id: rank as u64,
+                control,
+                text: e.text.clone(),
+            },
+            mean_score: e.mean_score,
+            runs: e.runs,
+        });
+    }
+    if elites.is_empty() {
+        return Err("the job finished without a design".to_owned());
+    }
+    Ok(DesignResult {
+        elites,
+        budget_used: result.budget_used,
+    })
 }

@@ -9,15 +9,15 @@
 //! finaliser. A design's seeds therefore depend neither on the order of the configuration's
 //! lists nor on the other methods and missions of the study.
 
-mod config;
 mod plot;
 mod remote;
 mod report;
-mod results;
-mod run;
 
 use super::CliError;
+use crate::study::{config, results, run};
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Arguments of `arlequin experiment`.
 #[derive(Debug, clap::Args)]
@@ -50,17 +50,31 @@ pub struct ReportArgs {
     json: bool,
 }
 
-/// The seed of design `design` of method `method` (index in [`crate::methods::METHODS`]) on
-/// mission `mission` (index in [`sim_core::MISSIONS`]), in an experiment of seed `seed`.
-pub fn design_seed(seed: u64, method: usize, mission: usize, design: u32) -> u64 {
-    crate::seeds::study_design_seed(seed, method, mission, design)
-}
-
 /// Runs `arlequin experiment`.
 pub fn run_experiment(args: ExperimentArgs) -> Result<(), CliError> {
     let (plan, text) = config::load(&args.config)?;
     let started = std::time::Instant::now();
-    let outcome = run::run(&plan, &text, &args.out, args.threads, &args.remote)?;
+    let bar = Bar(crate::cli::progress::bar(
+        0,
+        crate::cli::progress::RUNS,
+        "experiment",
+    ));
+    // Ctrl-C: stop after the current batch with everything flushed.
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&cancel);
+    std::thread::spawn(move || {
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build();
+        if let Ok(rt) = runtime
+            && rt.block_on(tokio::signal::ctrl_c()).is_ok()
+        {
+            flag.store(true, Ordering::SeqCst);
+        }
+    });
+    let remote = args.remote.coordinator.is_some().then_some(&args.remote);
+    let remote = remote.map(|r| r as &dyn crate::study::RemoteDesigns);
+    let outcome = run::run(&plan, &text, &args.out, args.threads, remote, &bar, &cancel)?;
     let results = args.out.join("results.json");
     if args.json {
         let value = serde_json::json!({
@@ -106,23 +120,23 @@ pub fn run_report(args: ReportArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// The study's progress as a progress bar.
+struct Bar(indicatif::ProgressBar);
 
-    #[test]
-    fn design_seeds_are_distinct_and_documented() {
-        let mut seen = std::collections::HashSet::new();
-        for m in 0..3 {
-            for k in 0..2 {
-                for d in 0..50 {
-                    assert!(seen.insert(design_seed(7, m, k, d)));
-                }
-            }
-        }
-        assert_eq!(
-            design_seed(7, 1, 0, 3),
-            sim_core::rng::mix64(7 ^ sim_core::rng::mix64((1 << 48) | 3))
-        );
+impl crate::study::StudyProgress for Bar {
+    fn set_length(&self, runs: u64) {
+        self.0.set_length(runs);
+    }
+    fn set_position(&self, runs: u64) {
+        self.0.set_position(runs);
+    }
+    fn inc(&self, runs: u64) {
+        self.0.inc(runs);
+    }
+    fn set_message(&self, text: &str) {
+        self.0.set_message(text.to_owned());
+    }
+    fn finish(&self) {
+        self.0.finish_and_clear();
     }
 }

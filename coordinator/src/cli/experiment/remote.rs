@@ -5,21 +5,17 @@
 //! experiment's store as a finished job of the same spec. The assessments then run as in an
 //! embedded experiment, in this process, on the results read from the store.
 
-use super::config::{self, Plan};
-use super::results::write_atomic;
 use crate::cli::CliError;
 use crate::cli::client::{ConnectArgs, Session};
 use crate::engine::JobSpec;
-use crate::methods::Method;
-use crate::optimizer::{Candidate, DesignResult, Elite};
-use crate::service::spec::job_spec_to_wire;
+use crate::optimizer::DesignResult;
+use crate::service::spec::{job_spec_to_wire, result_from_wire};
 use crate::store::{JobStatus, Store};
-use indicatif::ProgressBar;
+use crate::study::config::{self, Plan};
+use crate::study::results::write_atomic;
+use crate::study::{RemoteDesigns, StudyProgress};
 use proto::v1;
 use serde::{Deserialize, Serialize};
-use sim_core::ControlSoftware;
-use sim_core::controllers::neural::Network;
-use sim_core::controllers::pfsm::{parse_arlequin_config, parse_config};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -80,13 +76,27 @@ struct Pending {
 
 /// Runs every design of `plan` that `store` does not hold finished on the coordinator, and
 /// stores each result. Returns the number of designs fetched from the coordinator.
-pub fn run_designs(
+impl RemoteDesigns for RemoteArgs {
+    fn run_designs(
+        &self,
+        plan: &Plan,
+        dir: &Path,
+        store: &Store,
+        runtime: &tokio::runtime::Runtime,
+        bar: &dyn StudyProgress,
+        cancel: &AtomicBool,
+    ) -> Result<usize, CliError> {
+        run_designs(plan, dir, store, self, runtime, bar, cancel)
+    }
+}
+
+fn run_designs(
     plan: &Plan,
     dir: &Path,
     store: &Store,
     remote: &RemoteArgs,
     runtime: &tokio::runtime::Runtime,
-    bar: &ProgressBar,
+    bar: &dyn StudyProgress,
     cancel: &AtomicBool,
 ) -> Result<usize, CliError> {
     let Some(url) = &remote.coordinator else {
@@ -133,7 +143,7 @@ pub fn run_designs(
     let fetched = pending.len();
     let cells = plan.missions.len() * plan.methods.len() * plan.config.designs as usize;
     let already = (cells - fetched) as u64 * plan.config.budget;
-    bar.set_message(format!("{fetched} designs on {url}"));
+    bar.set_message(&format!("{fetched} designs on {url}"));
     runtime.block_on(async {
         let session = connect.connect().await?;
         follow_all(
@@ -159,14 +169,14 @@ async fn follow_all(
     file: &mut JobsFile,
     path: &Path,
     store: &Store,
-    bar: &ProgressBar,
+    bar: &dyn StudyProgress,
     cancel: &AtomicBool,
     mut stored_runs: u64,
 ) -> Result<(), CliError> {
     let budget = |p: &Pending| p.spec.budget;
     while !pending.is_empty() {
         if cancel.load(Ordering::SeqCst) {
-            return Err(super::run::interrupted());
+            return Err(crate::study::run::interrupted());
         }
         // Submit what is not yet submitted, until the coordinator says it runs enough jobs.
         for p in pending.iter_mut().filter(|p| p.job.is_none()) {
@@ -232,7 +242,7 @@ async fn follow_all(
                     let result = session
                         .call(Some(id), session.client.clone().result(request))
                         .await?;
-                    let result = design_result(&p.spec, &result).map_err(|e| CliError {
+                    let result = result_from_wire(&p.spec, &result).map_err(|e| CliError {
                         code: 1,
                         message: format!("job {id} on {} ({}): {e}", session.url, p.cell),
                     })?;
@@ -267,56 +277,6 @@ async fn follow_all(
         }
     }
     Ok(())
-}
-
-/// The design result of a finished job, its control software rebuilt from the wire (the
-/// elites' ids are their ranks: the coordinator does not send candidate ids).
-fn design_result(spec: &JobSpec, result: &v1::JobResult) -> Result<DesignResult, String> {
-    let modules = match spec.options.modules() {
-        Some(weights) => {
-            let networks: Result<Vec<Network>, String> = weights
-                .iter()
-                .map(|w| Network::from_slice(w).map_err(|e| e.to_string()))
-                .collect();
-            let networks: [Network; 6] = networks?
-                .try_into()
-                .map_err(|_| "an Arlequin job needs six modules".to_owned())?;
-            Some(Box::new(networks))
-        }
-        None => None,
-    };
-    let mut elites = Vec::with_capacity(result.elites.len());
-    for (rank, e) in result.elites.iter().enumerate() {
-        let control = match spec.method() {
-            Method::Chocolate => {
-                ControlSoftware::Fsm(parse_config(&e.text).map_err(|e| e.to_string())?)
-            }
-            Method::Arlequin => ControlSoftware::Arlequin {
-                fsm: parse_arlequin_config(&e.text).map_err(|e| e.to_string())?,
-                modules: modules.clone().expect("set for arlequin"),
-            },
-            Method::Evostick => ControlSoftware::Network(
-                Network::from_slice(&e.weights).map_err(|e| e.to_string())?,
-            ),
-            Method::Modules => return Err("method modules has no design result".to_owned()),
-        };
-        elites.push(Elite {
-            candidate: Candidate {
-                id: rank as u64,
-                control,
-                text: e.text.clone(),
-            },
-            mean_score: e.mean_score,
-            runs: e.runs,
-        });
-    }
-    if elites.is_empty() {
-        return Err("the job finished without a design".to_owned());
-    }
-    Ok(DesignResult {
-        elites,
-        budget_used: result.budget_used,
-    })
 }
 
 /// Records `result` as the result of a finished job of `spec` in the experiment's store.

@@ -1,7 +1,7 @@
 //! The results of an experiment, `DIR/results.json`: the configuration, then one record per
 //! design with its best control software and its assessment in both models.
 
-use crate::cli::CliError;
+use crate::failure::Failure;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -89,29 +89,29 @@ impl DesignRecord {
 
 impl Results {
     /// Reads `path`, refusing another format or version (exit 2).
-    pub fn read(path: &Path) -> Result<Results, CliError> {
+    pub fn read(path: &Path) -> Result<Results, Failure> {
         let text = std::fs::read_to_string(path).map_err(|e| {
-            CliError::usage(format!(
+            Failure::usage(format!(
                 "{}: {e} (run `arlequin experiment` first)",
                 path.display()
             ))
         })?;
         let value: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| CliError::usage(format!("{}: {e}", path.display())))?;
+            .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
         if value.get("format").and_then(|f| f.as_str()) != Some(FORMAT)
             || value.get("version").and_then(serde_json::Value::as_u64) != Some(VERSION)
         {
-            return Err(CliError::usage(format!(
+            return Err(Failure::usage(format!(
                 "{}: not an experiment results file (format {FORMAT}, version {VERSION})",
                 path.display()
             )));
         }
         serde_json::from_value(value)
-            .map_err(|e| CliError::usage(format!("{}: {e}", path.display())))
+            .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))
     }
 
     /// Writes `path` atomically (a temporary file renamed over it).
-    pub fn write(&self, path: &Path) -> Result<(), CliError> {
+    pub fn write(&self, path: &Path) -> Result<(), Failure> {
         let text = serde_json::to_string_pretty(self).map_err(anyhow::Error::from)?;
         write_atomic(path, &(text + "\n"))
     }
@@ -129,16 +129,16 @@ impl Results {
 }
 
 /// Writes `text` to `path` through a temporary file in the same directory.
-pub fn write_atomic(path: &Path, text: &str) -> Result<(), CliError> {
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), Failure> {
     write_bytes_atomic(path, text.as_bytes())
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory.
-pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     let tmp = path.with_extension("tmp");
     std::fs::write(&tmp, bytes)
         .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| CliError {
+        .map_err(|e| Failure {
             code: 1,
             message: format!("cannot write {}: {e}", path.display()),
         })

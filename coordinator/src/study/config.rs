@@ -14,9 +14,9 @@
 //! modules = "docs/modules-reduced.json"  # optional (default: the shipped set); method arlequin
 //! ```
 
-use crate::cli::CliError;
-use crate::cli::options::mission_spec;
+use crate::failure::Failure;
 use crate::irace::iterated::TestKind;
+use crate::local::mission_spec;
 use crate::methods;
 use serde::{Deserialize, Serialize};
 use sim_core::missions::DEFAULT_ROBOTS;
@@ -87,7 +87,7 @@ pub struct Plan {
 
 /// Parses the text of a configuration file; unknown keys and wrong types are errors (exit 2).
 /// The message names the key (from the line of the error) when there is one.
-pub fn parse(text: &str, origin: &str) -> Result<Config, CliError> {
+pub fn parse(text: &str, origin: &str) -> Result<Config, Failure> {
     toml::from_str(text).map_err(|e| {
         let message = e.message().trim_end().replace('\n', " ");
         let place = e.span().map(|span| {
@@ -100,7 +100,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Config, CliError> {
                 line.split_once('=').map(|(k, _)| k.trim().to_owned()),
             )
         });
-        CliError::usage(match place {
+        Failure::usage(match place {
             Some((line, Some(key))) if !key.is_empty() && !message.contains(&key) => {
                 format!("{origin} line {line}: {key}: {message}")
             }
@@ -111,19 +111,19 @@ pub fn parse(text: &str, origin: &str) -> Result<Config, CliError> {
 }
 
 /// Reads and validates the configuration file `path`.
-pub fn load(path: &Path) -> Result<(Plan, String), CliError> {
+pub fn load(path: &Path) -> Result<(Plan, String), Failure> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::usage(format!("--config {}: {e}", path.display())))?;
+        .map_err(|e| Failure::usage(format!("--config {}: {e}", path.display())))?;
     let config = parse(&text, &path.display().to_string())?;
     Ok((validate(config)?, text))
 }
 
-fn key_error(key: &str, message: impl std::fmt::Display) -> CliError {
-    CliError::usage(format!("{key}: {message}"))
+fn key_error(key: &str, message: impl std::fmt::Display) -> Failure {
+    Failure::usage(format!("{key}: {message}"))
 }
 
 /// Checks every key; the error names the key and what is allowed.
-pub fn validate(config: Config) -> Result<Plan, CliError> {
+pub fn validate(config: Config) -> Result<Plan, Failure> {
     if config.missions.is_empty() {
         return Err(key_error("missions", "must name at least one mission"));
     }
@@ -214,7 +214,7 @@ pub fn evostick_generation() -> u64 {
 
 /// Checks the budget against every method: EvoStick needs whole generations, the racing
 /// methods at least irace's minimum for their grammar.
-fn check_budget(plan: &Plan) -> Result<(), CliError> {
+fn check_budget(plan: &Plan) -> Result<(), Failure> {
     let budget = plan.config.budget;
     for method in &plan.methods {
         if method.method == methods::Method::Evostick
@@ -241,12 +241,17 @@ pub fn job_spec(
     method: &Method,
     mission: &Mission,
     design: u32,
-) -> Result<crate::engine::JobSpec, CliError> {
+) -> Result<crate::engine::JobSpec, Failure> {
     methods::job_spec(&methods::DesignRequest {
         method: method.method,
         mission: mission.spec,
         budget: plan.config.budget,
-        seed: super::design_seed(plan.config.seed, method.index, mission.index, design),
+        seed: crate::seeds::study_design_seed(
+            plan.config.seed,
+            method.index,
+            mission.index,
+            design,
+        ),
         non_elitist: false,
         test: TestKind::FTest,
         modules: if method.method == methods::Method::Arlequin {
@@ -255,19 +260,19 @@ pub fn job_spec(
             None
         },
     })
-    .map_err(CliError::usage)
+    .map_err(Failure::usage)
 }
 
 /// Refuses a configuration that differs from the one `dir` was started with; the error names
 /// the keys that differ.
-pub fn check_same(previous_text: &str, config: &Config, dir: &Path) -> Result<(), CliError> {
+pub fn check_same(previous_text: &str, config: &Config, dir: &Path) -> Result<(), Failure> {
     let file = dir.join("config.toml");
     let previous = parse(previous_text, &file.display().to_string())?;
     if previous == *config {
         return Ok(());
     }
-    let a = toml::Table::try_from(&previous).map_err(|e| CliError::from(anyhow::anyhow!(e)))?;
-    let b = toml::Table::try_from(config).map_err(|e| CliError::from(anyhow::anyhow!(e)))?;
+    let a = toml::Table::try_from(&previous).map_err(|e| Failure::run(e.to_string()))?;
+    let b = toml::Table::try_from(config).map_err(|e| Failure::run(e.to_string()))?;
     let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
     keys.sort();
     keys.dedup();
@@ -276,7 +281,7 @@ pub fn check_same(previous_text: &str, config: &Config, dir: &Path) -> Result<()
         .filter(|k| a.get(*k) != b.get(*k))
         .map(String::as_str)
         .collect();
-    Err(CliError::usage(format!(
+    Err(Failure::usage(format!(
         "{} holds an experiment with a different configuration (keys differing: {}; see {}); use another --out, or the same configuration to resume",
         dir.display(),
         differ.join(", "),

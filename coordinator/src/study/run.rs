@@ -3,16 +3,15 @@
 //! kept in the store, so that re-running the same command resumes where it stopped.
 
 use super::config::{self, Method, Mission, Plan};
-use super::remote::RemoteArgs;
 use super::results::{DesignRecord, Results, write_atomic};
-use crate::cli::CliError;
-use crate::cli::options::{engine_parts, thread_pool};
+use super::{RemoteDesigns, StudyProgress};
 use crate::engine::{self, EngineError, JobSpec};
 use crate::evaluator::local::LocalEvaluator;
+use crate::failure::Failure;
+use crate::local::{engine_parts, thread_pool};
 use crate::methods;
 use crate::optimizer::{DesignResult, Progress};
 use crate::store::{Job, JobStatus, Store, StoredKey};
-use indicatif::ProgressBar;
 use rayon::prelude::*;
 use sim_core::{ControlSoftware, EvalKey, Evaluation, ModelParams, evaluate};
 use std::path::Path;
@@ -33,46 +32,44 @@ pub struct Outcome {
 }
 
 /// Prepares `dir` (refusing another configuration), then runs or resumes every design: in this
-/// process, or as jobs of the coordinator of `remote` when it names one.
+/// process, or, when `remote` is given, as jobs of a coordinator first. `config_text` is the
+/// configuration file as given (kept as `DIR/config.toml`); `cancel` stops the study between
+/// batches with everything stored; `bar` shows the runs done of all the study's runs.
 pub fn run(
     plan: &Plan,
-    text: &str,
+    config_text: &str,
     dir: &Path,
     threads: usize,
-    remote: &RemoteArgs,
-) -> Result<Outcome, CliError> {
-    let internal = |what: String| CliError {
+    remote: Option<&dyn RemoteDesigns>,
+    bar: &dyn StudyProgress,
+    cancel: &Arc<AtomicBool>,
+) -> Result<Outcome, Failure> {
+    let text = config_text;
+    let internal = |what: String| Failure {
         code: 1,
         message: what,
     };
     std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::usage(format!("--out {}: {e}", dir.display())))?;
+        .map_err(|e| Failure::usage(format!("--out {}: {e}", dir.display())))?;
     let copy = dir.join("config.toml");
     match std::fs::read_to_string(&copy) {
         Ok(previous) => config::check_same(&previous, &plan.config, dir)?,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => write_atomic(&copy, text)?,
         Err(e) => return Err(internal(format!("cannot read {}: {e}", copy.display()))),
     }
-    let store = Store::open(dir.join("store")).map_err(|e| CliError::usage(e.to_string()))?;
+    let store = Store::open(dir.join("store")).map_err(|e| Failure::usage(e.to_string()))?;
     let (runtime, evaluator) = engine_parts(threads)?;
     let pool = thread_pool(threads)?;
     let c = &plan.config;
     let per_design = c.budget + 2 * u64::from(c.assessment_seeds);
     let cells = plan.missions.len() * plan.methods.len() * c.designs as usize;
-    let bar = progress_bar(per_design * cells as u64);
-    let cancel = Arc::new(AtomicBool::new(false));
-    // Ctrl-C: stop after the current batch with everything flushed.
-    let flag = cancel.clone();
-    runtime.spawn(async move {
-        if tokio::signal::ctrl_c().await.is_ok() {
-            flag.store(true, Ordering::SeqCst);
-        }
-    });
-    let fetched = super::remote::run_designs(plan, dir, &store, remote, &runtime, &bar, &cancel)?;
+    bar.set_length(per_design * cells as u64);
+    let fetched = match remote {
+        Some(r) => r.run_designs(plan, dir, &store, &runtime, bar, cancel)?,
+        None => 0,
+    };
     let mut designs = Vec::with_capacity(cells);
-    let jobs = store
-        .jobs()
-        .map_err(|e| CliError::from(anyhow::Error::from(e)))?;
+    let jobs = store.jobs().map_err(|e| Failure::run(e.to_string()))?;
     let mut outcome = Outcome {
         designs: cells,
         simulated_now: 0,
@@ -80,7 +77,7 @@ pub fn run(
         designs_remote: fetched,
     };
     // With a coordinator every design is finished by now: the bar goes on with the assessments.
-    let remote_designs = remote.coordinator.is_some();
+    let remote_designs = remote.is_some();
     let mut index = 0;
     for mission in &plan.missions {
         for method in &plan.methods {
@@ -92,7 +89,7 @@ pub fn run(
                 let ctx = Context {
                     store: &store,
                     jobs: &jobs,
-                    bar: &bar,
+                    bar,
                     base: if remote_designs {
                         cells as u64 * c.budget + index * 2 * u64::from(c.assessment_seeds)
                     } else {
@@ -100,9 +97,9 @@ pub fn run(
                     },
                 };
                 index += 1;
-                bar.set_message(format!("{} on {} design {d}", method.name, mission.name));
+                bar.set_message(&format!("{} on {} design {d}", method.name, mission.name));
                 let (result, simulated, resumed) =
-                    design(&ctx, &spec, &runtime, &evaluator, &cancel)?;
+                    design(&ctx, &spec, &runtime, &evaluator, cancel)?;
                 outcome.simulated_now += simulated;
                 outcome.designs_resumed += usize::from(resumed);
                 if !remote_designs {
@@ -115,7 +112,7 @@ pub fn run(
             }
         }
     }
-    bar.finish_and_clear();
+    bar.finish();
     // The designs fetched from the coordinator now were read back from the store too.
     outcome.designs_resumed = outcome.designs_resumed.saturating_sub(fetched);
     let results = Results {
@@ -140,7 +137,7 @@ struct Context<'a> {
     store: &'a Store,
     /// The jobs of the store when the experiment started.
     jobs: &'a [Job],
-    bar: &'a ProgressBar,
+    bar: &'a dyn StudyProgress,
     /// Position of the bar when this design started.
     base: u64,
 }
@@ -153,8 +150,8 @@ fn design(
     runtime: &tokio::runtime::Runtime,
     evaluator: &LocalEvaluator,
     cancel: &AtomicBool,
-) -> Result<(DesignResult, u64, bool), CliError> {
-    let store_err = |e: crate::store::StoreError| CliError::from(anyhow::Error::from(e));
+) -> Result<(DesignResult, u64, bool), Failure> {
+    let store_err = |e: crate::store::StoreError| Failure::run(e.to_string());
     let job = match ctx.jobs.iter().find(|j| j.spec == *spec) {
         Some(j) => {
             if let (JobStatus::Finished, Some(result)) = (&j.status, &j.result) {
@@ -164,7 +161,7 @@ fn design(
         }
         None => ctx.store.create_job(spec).map_err(store_err)?,
     };
-    let optimizer = methods::optimizer(spec).map_err(CliError::usage)?;
+    let optimizer = methods::optimizer(spec).map_err(Failure::usage)?;
     let bar = ctx.bar;
     let base = ctx.base;
     let outcome = runtime.block_on(engine::run(
@@ -179,7 +176,7 @@ fn design(
     match outcome {
         Ok(o) => Ok((o.result, o.evaluated, false)),
         Err(EngineError::Cancelled) => Err(interrupted()),
-        Err(e) => Err(CliError {
+        Err(e) => Err(Failure {
             code: 1,
             message: format!("design of job {job}: {e}"),
         }),
@@ -198,17 +195,14 @@ fn assess(
     spec: &JobSpec,
     result: &DesignResult,
     pool: &rayon::ThreadPool,
-) -> Result<(DesignRecord, u64), CliError> {
-    let best = result
-        .best()
-        .map(|e| &e.candidate)
-        .ok_or_else(|| CliError {
-            code: 1,
-            message: format!(
-                "{} design {design} on {} has no result",
-                method.name, mission.name
-            ),
-        })?;
+) -> Result<(DesignRecord, u64), Failure> {
+    let best = result.best().map(|e| &e.candidate).ok_or_else(|| Failure {
+        code: 1,
+        message: format!(
+            "{} design {design} on {} has no result",
+            method.name, mission.name
+        ),
+    })?;
     let seeds = plan.config.assessment_seeds;
     let mut simulated = 0;
     let mut scores = Vec::new();
@@ -255,8 +249,8 @@ fn scores_of(
     ctx: &Context<'_>,
     keys: &[EvalKey],
     pool: &rayon::ThreadPool,
-) -> Result<(Vec<f64>, u64), CliError> {
-    let internal = |message: String| CliError { code: 1, message };
+) -> Result<(Vec<f64>, u64), Failure> {
+    let internal = |message: String| Failure { code: 1, message };
     let stored: Vec<StoredKey> = keys
         .iter()
         .map(StoredKey::new)
@@ -302,14 +296,9 @@ fn scores_of(
     Ok((scores, missing.len() as u64))
 }
 
-fn progress_bar(total: u64) -> ProgressBar {
-    crate::cli::progress::bar(total, crate::cli::progress::RUNS, "experiment")
-}
-
-pub(super) fn interrupted() -> CliError {
-    CliError {
-        code: 130,
-        message: "interrupted; everything evaluated is stored: run the same command to resume"
-            .to_owned(),
-    }
+/// The failure of an interrupted study.
+pub fn interrupted() -> Failure {
+    Failure::interrupted(
+        "interrupted; everything evaluated is stored: run the same command to resume",
+    )
 }
