@@ -76,13 +76,29 @@ pub fn store_dir(given: &Option<std::path::PathBuf>, purpose: &str) -> (std::pat
     }
 }
 
-/// The simulation model named on the command line: `design` or `pseudo-reality`.
-pub fn model(name: &str) -> Result<sim_core::ModelParams, Failure> {
-    match name {
-        "design" => Ok(sim_core::ModelParams::DESIGN),
-        "pseudo-reality" => Ok(sim_core::ModelParams::PSEUDO_REALITY),
-        other => Err(Failure::usage(format!(
-            "--model {other}: allowed design, pseudo-reality"
-        ))),
+/// A simulation model by name (`--model`, `--assess-model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelName {
+    /// The design model (the noise of every AutoMoDe scenario).
+    Design,
+    /// The assessment model: stronger noise and per-robot distortions.
+    PseudoReality,
+}
+
+impl ModelName {
+    /// Its parameters.
+    pub fn params(self) -> sim_core::ModelParams {
+        match self {
+            ModelName::Design => sim_core::ModelParams::DESIGN,
+            ModelName::PseudoReality => sim_core::ModelParams::PSEUDO_REALITY,
+        }
+    }
+
+    /// Its name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelName::Design => "design",
+            ModelName::PseudoReality => "pseudo-reality",
+        }
     }
 }

@@ -321,7 +321,10 @@ fn bad_input_exits_2() {
         "--model",
         "x",
     ]);
-    assert!(e.contains("--model x"), "{e}");
+    assert!(
+        e.contains("'x'") && e.contains("--model") && e.contains("pseudo-reality"),
+        "{e}"
+    );
     let e = run(&["--mission", "stop", "--out", out]);
     assert!(e.contains("--fsm") || e.contains("--network"), "{e}");
     assert!(!Path::new(out).exists(), "nothing written on bad input");

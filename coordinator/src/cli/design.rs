@@ -3,7 +3,7 @@
 //! instances and its assessment on fresh seeds.
 
 use super::CliError;
-use super::options::{MissionArgs, engine_parts, store_dir, thread_pool};
+use super::options::{MissionArgs, ModelName, engine_parts, store_dir, thread_pool};
 use crate::engine::{self, EngineError, JobSpec};
 use crate::irace::iterated::TestKind;
 use crate::methods::{self, Method};
@@ -46,8 +46,8 @@ pub struct DesignArgs {
     #[arg(long, default_value_t = 100)]
     assess: u32,
     /// Model of the assessment (the design always uses the design model): design or pseudo-reality.
-    #[arg(long, default_value = "design")]
-    assess_model: String,
+    #[arg(long, value_enum, default_value_t = ModelName::Design)]
+    assess_model: ModelName,
     /// Worker threads (0 = one per core). The result does not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -314,7 +314,7 @@ fn assess(
     if args.assess == 0 {
         return Ok(None);
     }
-    let model = super::options::model(&args.assess_model)?;
+    let model = args.assess_model.params();
     let keys: Vec<EvalKey> = (0..args.assess)
         .map(|i| EvalKey {
             control: best.candidate.control.clone(),
@@ -339,7 +339,7 @@ fn assess(
     })?;
     let summary = Summary::of(&scores).expect("at least one seed");
     Ok(Some(Assessment {
-        model: args.assess_model.clone(),
+        model: args.assess_model.name().to_owned(),
         seeds: args.assess,
         scores,
         summary,

@@ -2,7 +2,7 @@
 //! each run's score and the summary statistics.
 
 use super::CliError;
-use super::options::{MissionArgs, thread_pool};
+use super::options::{ControlArgs, MissionArgs, ModelName, thread_pool};
 use crate::stats::Summary;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -15,31 +15,14 @@ use sim_core::{ControlSoftware, EvalKey, MODEL_VERSION, evaluate};
 pub struct EvalArgs {
     #[command(flatten)]
     mission: MissionArgs,
-    /// The PFSM as an AutoMoDe configuration string, e.g. '--nstates 1 --s0 0 --rwm0 50'.
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        required_unless_present = "network",
-        conflicts_with = "network"
-    )]
-    fsm: Option<String>,
-    /// An EvoStick network instead: a JSON file with `"weights": [50 numbers]` (as `design
-    /// --method evostick --json` prints under `best_weights`), or a text file of 50 numbers.
-    #[arg(long)]
-    network: Option<std::path::PathBuf>,
-    /// `--fsm` is an Arlequin string (no behaviour parameters; each state runs the module of its
-    /// behaviour id) over the shipped module set, or --modules.
-    #[arg(long, requires = "fsm")]
-    arlequin: bool,
-    /// An Arlequin module-set file (implies --arlequin).
-    #[arg(long, requires = "fsm")]
-    modules: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    control: ControlArgs,
     /// Number of runs; run i uses a seed derived from --seed and i.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     runs: u32,
     /// Simulation model: design, or pseudo-reality (stronger noise and per-robot distortions).
-    #[arg(long, default_value = "design")]
-    model: String,
+    #[arg(long, value_enum, default_value_t = ModelName::Design)]
+    model: ModelName,
     /// Seed of the batch of runs.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -82,13 +65,8 @@ struct Report {
 /// Runs the command.
 pub fn run(args: EvalArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
-    let control = super::options::control_software(
-        args.fsm.as_deref(),
-        args.network.as_deref(),
-        args.arlequin,
-        args.modules.as_deref(),
-    )?;
-    let model = super::options::model(&args.model)?;
+    let control = args.control.control_software()?;
+    let model = args.model.params();
     let keys: Vec<EvalKey> = (0..args.runs)
         .map(|i| EvalKey {
             control: control.clone(),
@@ -143,14 +121,14 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
             _ => None,
         },
         modules: match &control {
-            ControlSoftware::Arlequin { .. } => Some(args.modules.as_ref().map_or_else(
+            ControlSoftware::Arlequin { .. } => Some(args.control.modules.as_ref().map_or_else(
                 || format!("{} (shipped)", crate::modules::shipped::PATH),
                 |p| p.display().to_string(),
             )),
             _ => None,
         },
         seed: args.seed,
-        model: args.model.clone(),
+        model: args.model.name().to_owned(),
         model_version: MODEL_VERSION,
         runs,
         summary,

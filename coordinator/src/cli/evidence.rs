@@ -3,12 +3,11 @@
 
 use super::CliError;
 use super::modules::TRAINING_MISSIONS;
-use super::options::{mission_spec, thread_pool};
+use super::options::{TrainingArgs, thread_pool};
 use crate::modules::evidence::{EvidenceRow, evidence_row, modules_of_parts};
 use crate::stats::Summary;
 use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
-use sim_core::missions::DEFAULT_ROBOTS;
 use std::path::PathBuf;
 
 /// Arguments of `arlequin modules evidence`.
@@ -27,15 +26,8 @@ pub struct EvidenceArgs {
     /// Seed of the seeds.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Robots of the training missions.
-    #[arg(long, default_value_t = DEFAULT_ROBOTS)]
-    robots: u32,
-    /// Run length, s [default: the training missions' 120].
-    #[arg(long)]
-    duration: Option<f64>,
-    /// Worker threads (0 = one per core).
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
+    #[command(flatten)]
+    training: TrainingArgs,
     /// Print JSON instead of a Markdown table.
     #[arg(long)]
     json: bool,
@@ -64,14 +56,11 @@ pub fn run(args: EvidenceArgs) -> Result<(), CliError> {
                 .collect()
         }
     };
-    let pool = thread_pool(args.threads)?;
+    let pool = thread_pool(args.training.threads)?;
     let mut rows: Vec<EvidenceRow> = Vec::new();
     for (b, network) in modules {
         let id = TRAINING_MISSIONS[b];
-        let duration = args
-            .duration
-            .unwrap_or_else(|| f64::from(id.default_duration_s()));
-        let mission = mission_spec(id, args.robots, duration)?;
+        let mission = args.training.mission(id)?;
         let row = evidence_row(b, network, mission, args.seeds, args.seed, &pool)
             .map_err(|message| CliError { code: 1, message })?;
         rows.push(row);

@@ -6,7 +6,7 @@
 //! file, and the parts merged into the set.
 
 use super::CliError;
-use super::options::{engine_parts, mission_spec, store_dir, thread_pool};
+use super::options::{TrainingArgs, engine_parts, store_dir, thread_pool};
 use crate::modules::parts::{self, DesignPart, ModuleParts};
 use crate::modules::pipeline::{self, ModulePlan};
 use crate::modules::{Module, ModuleSet, Provenance};
@@ -14,8 +14,8 @@ use crate::store::Store;
 use rayon::prelude::*;
 use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
+use sim_core::missions::MissionId;
 use sim_core::missions::MissionSpec;
-use sim_core::missions::{DEFAULT_ROBOTS, MissionId};
 use sim_core::{ControlSoftware, EvalKey, ModelParams, evaluate};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -75,15 +75,8 @@ struct ImportArgs {
     /// Seed of those evaluations.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Robots of the training missions.
-    #[arg(long, default_value_t = DEFAULT_ROBOTS)]
-    robots: u32,
-    /// Run length of the training missions, s [default: 120].
-    #[arg(long)]
-    duration: Option<f64>,
-    /// Worker threads (0 = one per core).
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
+    #[command(flatten)]
+    training: TrainingArgs,
 }
 
 #[derive(Debug, clap::Args)]
@@ -117,15 +110,8 @@ struct GenerateArgs {
     /// Store directory (created or resumed; default: a temporary one).
     #[arg(long)]
     store: Option<PathBuf>,
-    /// Robots of the training missions.
-    #[arg(long, default_value_t = DEFAULT_ROBOTS)]
-    robots: u32,
-    /// Run length of the training missions, s [default: 120].
-    #[arg(long)]
-    duration: Option<f64>,
-    /// Worker threads (0 = one per core).
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
+    #[command(flatten)]
+    training: TrainingArgs,
 }
 
 /// Runs the command.
@@ -151,10 +137,7 @@ pub fn run(args: ModulesArgs) -> Result<(), CliError> {
 
 fn plan(args: &GenerateArgs) -> Result<ModulePlan, CliError> {
     // The training missions share robots and duration; exploration's checks them.
-    let duration = args
-        .duration
-        .unwrap_or_else(|| f64::from(MissionId::Exploration.default_duration_s()));
-    let mission = mission_spec(MissionId::Exploration, args.robots, duration)?;
+    let mission = args.training.mission(MissionId::Exploration)?;
     let plan = ModulePlan {
         budget_per_design: args.budget_per_design,
         designs: args.designs,
@@ -226,7 +209,7 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
     let behaviours = behaviour_ids(&args.behaviours)?;
     let (dir, temporary) = store_dir(&args.store, "modules");
     let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
-    let (runtime, evaluator) = engine_parts(args.threads)?;
+    let (runtime, evaluator) = engine_parts(args.training.threads)?;
     if let Some(range) = &args.design_range
         && range.end > plan.designs
     {
@@ -337,11 +320,8 @@ fn merge(files: &[PathBuf], out: &std::path::Path) -> Result<(), CliError> {
 }
 
 fn import(args: ImportArgs) -> Result<(), CliError> {
-    let duration = args
-        .duration
-        .unwrap_or_else(|| f64::from(MissionId::Exploration.default_duration_s()));
     // Checks robots and duration once (every training mission takes the same options).
-    let template = mission_spec(MissionId::Exploration, args.robots, duration)?;
+    let template = args.training.mission(MissionId::Exploration)?;
     let placeholder = |b: usize| Provenance {
         seed: args.seed,
         budget_per_design: 0,
@@ -354,7 +334,7 @@ fn import(args: ImportArgs) -> Result<(), CliError> {
     };
     let mut set = ModuleSet::import_neat(&args.dir, std::array::from_fn(placeholder))
         .map_err(|e| CliError::usage(e.to_string()))?;
-    let pool = thread_pool(args.threads)?;
+    let pool = thread_pool(args.training.threads)?;
     for (b, module) in set.modules.iter_mut().enumerate() {
         let mission = MissionSpec {
             robots: template.robots,

@@ -1,7 +1,7 @@
 //! Options shared by the commands that run simulations: mission, robots, duration, threads.
 
 use super::CliError;
-pub use crate::local::{engine_parts, mission_spec, model, store_dir, thread_pool};
+pub use crate::local::{ModelName, engine_parts, mission_spec, store_dir, thread_pool};
 use sim_core::missions::{DEFAULT_ROBOTS, MissionId, MissionSpec};
 
 /// Mission options as given on the command line.
@@ -23,6 +23,66 @@ impl MissionArgs {
     /// The validated mission options.
     pub fn spec(&self) -> Result<MissionSpec, CliError> {
         let id = MissionId::from_name(&self.mission).map_err(CliError::usage)?;
+        let duration = self
+            .duration
+            .unwrap_or_else(|| f64::from(id.default_duration_s()));
+        mission_spec(id, self.robots, duration)
+    }
+}
+
+/// The control software as given on the command line (`eval`, `render`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct ControlArgs {
+    /// The PFSM as an AutoMoDe configuration string, e.g. '--nstates 1 --s0 0 --rwm0 50'.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        required_unless_present = "network",
+        conflicts_with = "network"
+    )]
+    pub fsm: Option<String>,
+    /// An EvoStick network instead: a JSON file with `"weights": [50 numbers]` (as `design
+    /// --method evostick --json` prints under `best_weights`), or a text file of 50 numbers.
+    #[arg(long)]
+    pub network: Option<std::path::PathBuf>,
+    /// `--fsm` is an Arlequin string (no behaviour parameters; each state runs the module of its
+    /// behaviour id) over the shipped module set, or --modules.
+    #[arg(long, requires = "fsm")]
+    pub arlequin: bool,
+    /// An Arlequin module-set file (implies --arlequin).
+    #[arg(long, requires = "fsm")]
+    pub modules: Option<std::path::PathBuf>,
+}
+
+impl ControlArgs {
+    /// The control software the options describe, validated.
+    pub fn control_software(&self) -> Result<sim_core::ControlSoftware, CliError> {
+        control_software(
+            self.fsm.as_deref(),
+            self.network.as_deref(),
+            self.arlequin,
+            self.modules.as_deref(),
+        )
+    }
+}
+
+/// The options of the module-training missions (`modules generate`, `import-neat`, `evidence`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct TrainingArgs {
+    /// Robots of the training missions.
+    #[arg(long, default_value_t = DEFAULT_ROBOTS)]
+    pub robots: u32,
+    /// Run length of the training missions, s [default: 120].
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Worker threads (0 = one per core). The results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+impl TrainingArgs {
+    /// The spec of training mission `id` with these robots and duration, checked.
+    pub fn mission(&self, id: MissionId) -> Result<MissionSpec, CliError> {
         let duration = self
             .duration
             .unwrap_or_else(|| f64::from(id.default_duration_s()));

@@ -6,7 +6,7 @@ mod html;
 mod svg;
 
 use super::CliError;
-use super::options::MissionArgs;
+use super::options::{ControlArgs, MissionArgs, ModelName};
 use serde::Serialize;
 use sim_core::arena::Arena;
 use sim_core::evaluate::EvalError;
@@ -20,30 +20,14 @@ use std::path::{Path, PathBuf};
 pub struct RenderArgs {
     #[command(flatten)]
     mission: MissionArgs,
-    /// The PFSM as an AutoMoDe configuration string, e.g. '--nstates 1 --s0 0 --rwm0 50'.
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        required_unless_present = "network",
-        conflicts_with = "network"
-    )]
-    fsm: Option<String>,
-    /// An EvoStick network instead: a JSON file with `"weights": [50 numbers]` (or
-    /// `best_weights`), or a text file of 50 numbers.
-    #[arg(long)]
-    network: Option<PathBuf>,
-    /// `--fsm` is an Arlequin string over the shipped module set, or --modules.
-    #[arg(long, requires = "fsm")]
-    arlequin: bool,
-    /// An Arlequin module-set file (implies --arlequin).
-    #[arg(long, requires = "fsm")]
-    modules: Option<PathBuf>,
+    #[command(flatten)]
+    control: ControlArgs,
     /// Seed: the run is run 0 of `arlequin eval --seed S`, so its score is eval's first score.
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Simulation model: design, or pseudo-reality (stronger noise and per-robot distortions).
-    #[arg(long, default_value = "design")]
-    model: String,
+    #[arg(long, value_enum, default_value_t = ModelName::Design)]
+    model: ModelName,
     /// The SVG picture to write.
     #[arg(long, value_name = "FILE.svg")]
     out: PathBuf,
@@ -102,8 +86,8 @@ struct Report<'a> {
 /// Runs the command.
 pub fn run(args: RenderArgs) -> Result<(), CliError> {
     let mission = args.mission.spec()?;
-    let control = control_software(&args)?;
-    let model = super::options::model(&args.model)?;
+    let control = args.control.control_software()?;
+    let model = args.model.params();
     check_writable(&args.out, "--out")?;
     if let Some(h) = &args.html {
         check_writable(h, "--html")?;
@@ -136,7 +120,7 @@ pub fn run(args: RenderArgs) -> Result<(), CliError> {
         duration_s: f64::from(mission.ticks) / 10.0,
         seed: rec.seed,
         run_seed: rec.run_seed,
-        model: &args.model,
+        model: args.model.name(),
         model_version: MODEL_VERSION,
         steps: rec.frames.len() - 1,
         score: rec.score,
@@ -166,16 +150,6 @@ pub fn run(args: RenderArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
-}
-
-/// The control software of the options, as `arlequin eval` builds it.
-fn control_software(args: &RenderArgs) -> Result<ControlSoftware, CliError> {
-    super::options::control_software(
-        args.fsm.as_deref(),
-        args.network.as_deref(),
-        args.arlequin,
-        args.modules.as_deref(),
-    )
 }
 
 /// A label per controller state: the behaviour (Chocolate) or module (Arlequin) it runs.
