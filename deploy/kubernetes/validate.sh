@@ -3,7 +3,9 @@
 # schemas (kubernetes-validate from PyPI, strict: unknown fields are errors) of the oldest and the
 # newest Kubernetes release they target, then cross-checks what no schema sees (labels and
 # selectors, ports and probes, Secret, Service and volume names, the non-root settings, the
-# kustomization's resource list).
+# kustomization's resource list); and, where a Docker engine answers and the images are built,
+# runs both pods' containers with the settings of their specs (user, fsGroup, read-only root, no
+# capabilities, limits, Secret and volume mounts) and checks their health, a design and SIGTERM.
 #
 # Usage: deploy/kubernetes/validate.sh   (exit 0: every check passed, or kubernetes-validate cannot
 #                                         be installed, said in one line; 1: a manifest is wrong)
@@ -11,6 +13,9 @@
 #   ARLEQUIN_K8S_VERSIONS   Kubernetes versions to validate against (default "1.27.0 1.37.0":
 #                           1.27 is the first with GA gRPC probes)
 #   KUBERNETES_VALIDATE     an installed kubernetes-validate to use instead of a fresh venv
+#   ARLEQUIN_K8S_NO_DOCKER  1: leave out the run of the pods' containers on Docker
+#   ARLEQUIN_COORDINATOR_IMAGE, ARLEQUIN_WORKER_IMAGE   the local images standing for the
+#                           manifests' (default arlequin-coordinator:local, arlequin-worker:local)
 set -euo pipefail
 
 k8s_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -187,6 +192,163 @@ PY
     echo "PASS  cross-references: selectors, Services, ports, probes, Secret, volumes, non-root, kustomization"
 else
     echo "FAIL  cross-references (above)"
+    failed=1
+fi
+
+# ---- 3. the pods' container settings, run on Docker ----
+# No Kubernetes here, but the images are: run each container as its pod spec says (the
+# manifest's image, args, user and group, fsGroup as a supplementary group owning the volume,
+# read-only root file system, no capabilities, no privilege escalation, CPU and memory limits,
+# the Secret's file with its mode, the store and /tmp mounts), on a network where the
+# coordinator answers to its Service's name, and check what the probes and a design need.
+# shellcheck disable=SC2154 # the pod specs' variables come from the sourced $tmp/pods.sh
+pods_on_docker() {
+    local net="arlequin-k8s-check-$$" c w t0 job state
+    if ! command -v docker >/dev/null || ! timeout 10 docker info >/dev/null 2>&1; then
+        echo "SKIP  pod settings on Docker: no Docker engine answers"
+        return 0
+    fi
+    # The pod specs, as shell assignments.
+    "$py" - >"$tmp/pods.sh" <<'PY' || return 1
+import shlex, yaml
+def load(name):
+    with open(name) as f:
+        return [d for d in yaml.safe_load_all(f) if d]
+def cpus(q):
+    q = str(q)
+    return str(int(q[:-1]) / 1000) if q.endswith("m") else q
+def mem(q):
+    q = str(q)
+    for suffix, unit in (("Ki", "k"), ("Mi", "m"), ("Gi", "g")):
+        if q.endswith(suffix):
+            return q[: -len(suffix)] + unit
+    return q
+out = []
+def emit(prefix, workload, service=None):
+    pod = workload["spec"]["template"]["spec"]
+    c = pod["containers"][0]
+    sc, csc = pod["securityContext"], c["securityContext"]
+    volumes = {v["name"]: v for v in pod.get("volumes", [])}
+    mounts = {m["name"]: m["mountPath"] for m in c.get("volumeMounts", [])}
+    secret = next(n for n, v in volumes.items() if "secret" in v)
+    out.append(f"{prefix}_image={shlex.quote(c['image'])}")
+    out.append(f"{prefix}_args=({' '.join(shlex.quote(a) for a in c['args'])})")
+    out.append(f"{prefix}_user={sc['runAsUser']}:{sc['runAsGroup']}")
+    out.append(f"{prefix}_fsgroup={sc['fsGroup']}")
+    out.append(f"{prefix}_cpus={cpus(c['resources']['limits']['cpu'])}")
+    out.append(f"{prefix}_memory={mem(c['resources']['limits']['memory'])}")
+    out.append(f"{prefix}_secret_dir={shlex.quote(mounts[secret])}")
+    out.append(f"{prefix}_secret_mode={oct(volumes[secret]['secret']['defaultMode'])[2:]}")
+    out.append(f"{prefix}_read_only={1 if csc.get('readOnlyRootFilesystem') else 0}")
+    out.append(f"{prefix}_tmp={shlex.quote(mounts.get('tmp', ''))}")
+    out.append(f"{prefix}_store_dir={shlex.quote(mounts.get('store', ''))}")
+for d in load("coordinator.yaml"):
+    if d["kind"] == "StatefulSet":
+        emit("coordinator", d)
+    if d["kind"] == "Service" and d["spec"].get("clusterIP") != "None":
+        out.append(f"service_name={shlex.quote(d['metadata']['name'])}")
+for d in load("worker.yaml"):
+    if d["kind"] == "Deployment":
+        emit("worker", d)
+        args = d["spec"]["template"]["spec"]["containers"][0]["args"]
+        out.append(f"worker_health={shlex.quote(args[args.index('--health-listen') + 1].rsplit(':', 1)[1])}")
+print("\n".join(out))
+PY
+    # shellcheck disable=SC1091
+    . "$tmp/pods.sh"
+    # The manifests' images (arlequin-*:local), or the local tags standing for them.
+    coordinator_image="${ARLEQUIN_COORDINATOR_IMAGE:-$coordinator_image}"
+    worker_image="${ARLEQUIN_WORKER_IMAGE:-$worker_image}"
+    if ! docker image inspect "$coordinator_image" "$worker_image" >/dev/null 2>&1; then
+        echo "SKIP  pod settings on Docker: images $coordinator_image and $worker_image are not built (deploy/build-images.sh)"
+        return 0
+    fi
+    # The volume and the Secret as the kubelet makes them with fsGroup: group-owned by fsGroup,
+    # group-writable and setgid for the volume, the Secret's file root-owned with its mode.
+    mkdir -p "$tmp/pods/store" "$tmp/pods/secret"
+    chmod 2775 "$tmp/pods/store"
+    od -An -tx1 -N24 /dev/urandom | tr -d ' \n' >"$tmp/pods/secret/token"
+    chmod "$coordinator_secret_mode" "$tmp/pods/secret/token"
+    if [[ "$(id -u)" == 0 ]]; then
+        chown "0:$coordinator_fsgroup" "$tmp/pods/store" "$tmp/pods/secret/token"
+    else
+        echo "SKIP  pod settings on Docker: not root, cannot give the volume to group $coordinator_fsgroup"
+        return 0
+    fi
+    c="$net-coordinator"
+    w="$net-worker"
+    pods_cleanup() { docker rm -f "$c" "$w" >/dev/null 2>&1; docker network rm "$net" >/dev/null 2>&1; }
+    docker network create "$net" >/dev/null || return 1
+    run_pod() { # name alias prefix extra-docker-args... -- container-args...
+        local name=$1 alias=$2 p=$3 image user cpus memory secret_dir read_only fsgroup
+        shift 3
+        eval "image=\$${p}_image user=\$${p}_user cpus=\$${p}_cpus memory=\$${p}_memory secret_dir=\$${p}_secret_dir read_only=\$${p}_read_only fsgroup=\$${p}_fsgroup"
+        local flags=(--user "$user" --group-add "$fsgroup" --cap-drop ALL --security-opt no-new-privileges
+            --cpus "$cpus" --memory "$memory" -v "$tmp/pods/secret:$secret_dir:ro" -e ARLEQUIN_LOG=info)
+        ((read_only)) && flags+=(--read-only)
+        [[ -n "$alias" ]] && flags+=(--network-alias "$alias")
+        while [[ $# -gt 0 && "$1" != -- ]]; do flags+=("$1"); shift; done
+        shift
+        docker run -d --name "$name" --network "$net" "${flags[@]}" "$image" "$@" >/dev/null
+    }
+    local cflags=()
+    [[ -n "$coordinator_tmp" ]] && cflags+=(--tmpfs "$coordinator_tmp")
+    run_pod "$c" "$service_name" coordinator -v "$tmp/pods/store:$coordinator_store_dir" "${cflags[@]}" -- "${coordinator_args[@]}" ||
+        { pods_cleanup; return 1; }
+    run_pod "$w" "" worker -- "${worker_args[@]}" || { pods_cleanup; return 1; }
+    local ok=1 why=""
+    t0=$SECONDS
+    until docker exec "$c" /arlequin health --addr 127.0.0.1:50051 >/dev/null 2>&1; do
+        ((SECONDS - t0 < 60)) || { ok=0; why="the coordinator's gRPC health (its probes) does not serve within 60 s"; break; }
+        sleep 0.5
+    done
+    if ((ok)); then
+        t0=$SECONDS
+        until docker exec "$w" /arlequin-worker health --addr "127.0.0.1:$worker_health" >/dev/null 2>&1; do
+            ((SECONDS - t0 < 60)) || { ok=0; why="the worker's gRPC health (its readiness probe) does not serve within 60 s"; break; }
+            sleep 0.5
+        done
+    fi
+    if ((ok)) && [[ "$(stat -c %u "$tmp/pods/store/store" 2>/dev/null)" != "${coordinator_user%%:*}" ]]; then
+        ok=0
+        why="the coordinator (uid ${coordinator_user%%:*}) did not create its store in the fsGroup volume"
+    fi
+    # A small design through the worker, checked against the embedded engine of the same image.
+    local small=(--method chocolate --mission foraging --robots 10 --duration 20 --budget 1500 --seed 5)
+    local cli=(--coordinator http://127.0.0.1:50051 --token-file "$coordinator_secret_dir/token")
+    if ((ok)); then
+        if job="$(docker exec "$c" /arlequin submit "${small[@]}" "${cli[@]}" 2>"$tmp/pods/err")" &&
+            timeout 300 docker exec "$c" /arlequin watch "$job" "${cli[@]}" >/dev/null 2>"$tmp/pods/err" &&
+            docker exec "$c" /arlequin result "$job" --json "${cli[@]}" >"$tmp/pods/result.json" 2>"$tmp/pods/err" &&
+            docker exec "$c" /arlequin design "${small[@]}" --assess 0 --json >"$tmp/pods/embedded.json" 2>"$tmp/pods/err"; then
+            same="$("$py" -c 'import json,sys
+f=lambda p:{k:json.load(open(p))[k] for k in ("best","best_race_mean","elites","budget_used")}
+print(f(sys.argv[1])==f(sys.argv[2]))' "$tmp/pods/result.json" "$tmp/pods/embedded.json")"
+            [[ "$same" == True ]] || { ok=0; why="the design's result differs from the embedded engine's"; }
+        else
+            ok=0
+            why="a design through the worker (submit, watch, result) or the embedded one failed: $(tail -n 1 "$tmp/pods/err")"
+        fi
+    fi
+    if ((ok)); then
+        # SIGTERM within the grace periods (30 s and 10 s), exit 0.
+        docker stop -t 30 "$c" >/dev/null
+        docker stop -t 10 "$w" >/dev/null
+        state="$(docker inspect -f '{{.State.ExitCode}}' "$c") $(docker inspect -f '{{.State.ExitCode}}' "$w")"
+        [[ "$state" == "0 0" ]] || { ok=0; why="coordinator and worker exit 0 on SIGTERM (exit codes $state)"; }
+    fi
+    if ((!ok)); then
+        for x in "$c" "$w"; do docker logs --tail 8 "$x" 2>&1 | sed "s/^/    ${x##*-}: /"; done
+        pods_cleanup
+        echo "FAIL  pod settings on Docker: $why"
+        return 1
+    fi
+    pods_cleanup
+    echo "PASS  pod settings on Docker: both containers as their pod specs say (uid/gid ${coordinator_user}, fsGroup ${coordinator_fsgroup} volume and Secret mode ${coordinator_secret_mode}, read-only root, no capabilities, CPU/memory limits); gRPC health of both probes serving, store created by the non-root user, a design through the worker equal to the embedded one, exit 0 on SIGTERM"
+}
+if [[ "${ARLEQUIN_K8S_NO_DOCKER:-0}" == 1 ]]; then
+    echo "SKIP  pod settings on Docker: ARLEQUIN_K8S_NO_DOCKER=1"
+elif ! pods_on_docker; then
     failed=1
 fi
 
