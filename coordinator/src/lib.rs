@@ -9,6 +9,7 @@
 //! - [`evaluator`]: running batches of evaluations (in process).
 //! - [`evo`]: EvoStick's evolutionary algorithm (ask/tell).
 //! - [`engine`]: the job engine: optimizer + store + evaluator, with resumption by replay.
+//! - [`design_report`]: what a finished design reports (embedded or as a job).
 //! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
 //! - [`modules`]: Arlequin's module sets: the set file, parts, the generation pipeline, the
 //!   shipped set and the evidence.
@@ -22,6 +23,7 @@
 //! - [`cli`]: the `arlequin` command line.
 
 pub mod cli;
+pub mod design_report;
 pub mod engine;
 pub mod evaluator;
 pub mod evo;

@@ -4,6 +4,7 @@
 
 use super::CliError;
 use super::options::{MissionArgs, ModelName, engine_parts, store_dir, thread_pool};
+use crate::design_report::DesignReport;
 use crate::engine::{self, EngineError, JobSpec};
 use crate::irace::iterated::TestKind;
 use crate::methods::{self, Method};
@@ -64,35 +65,16 @@ pub struct DesignArgs {
 
 #[derive(Debug, Serialize)]
 struct Report {
-    job: u64,
-    method: String,
-    mission: String,
-    robots: u32,
-    duration_s: f64,
-    budget: u64,
-    budget_used: u64,
-    seed: u64,
-    best: String,
-    /// The best network's weights (EvoStick), for `eval --network`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    best_weights: Option<Vec<f64>>,
+    /// What `arlequin result` reports of a job too.
+    #[serde(flatten)]
+    design: DesignReport,
     /// Arlequin's module set: the file given, or the shipped set (absent for other methods).
     #[serde(skip_serializing_if = "Option::is_none")]
     modules: Option<String>,
-    best_race_mean: f64,
-    best_race_runs: u64,
-    elites: Vec<Elite>,
     assessment: Option<Assessment>,
     simulated_now: u64,
     reused_from_store: u64,
     wall_time_s: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct Elite {
-    fsm: String,
-    race_mean: f64,
-    race_runs: u64,
 }
 
 #[derive(Debug, Serialize)]
@@ -147,39 +129,13 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
     let assessment = assess(&args, &spec, &result.result)?;
     let r = &result.result;
     let report = Report {
-        job,
-        method: spec.method().name().to_owned(),
-        mission: args.mission.mission.clone(),
-        robots: mission.robots,
-        duration_s: f64::from(mission.ticks) / 10.0,
-        budget: spec.budget,
-        budget_used: r.budget_used,
-        seed: spec.seed,
-        best: r
-            .best()
-            .map(|e| e.candidate.text.clone())
-            .unwrap_or_default(),
-        best_weights: r.best().and_then(|e| match &e.candidate.control {
-            sim_core::ControlSoftware::Network(n) => Some(n.weights().to_vec()),
-            _ => None,
-        }),
+        design: DesignReport::of(job, &spec, r),
         modules: (spec.method() == Method::Arlequin).then(|| {
             args.modules.as_ref().map_or_else(
                 || format!("{} (shipped)", crate::modules::shipped::PATH),
                 |p| p.display().to_string(),
             )
         }),
-        best_race_mean: r.best().map_or(f64::NAN, |e| e.mean_score),
-        best_race_runs: r.best().map_or(0, |e| e.runs),
-        elites: r
-            .elites
-            .iter()
-            .map(|e| Elite {
-                fsm: e.candidate.text.clone(),
-                race_mean: e.mean_score,
-                race_runs: e.runs,
-            })
-            .collect(),
         assessment,
         simulated_now: result.evaluated,
         reused_from_store: result.reused,
@@ -347,27 +303,23 @@ fn assess(
 }
 
 fn print_text(r: &Report) {
+    let d = &r.design;
     println!(
-        "{} design on {} ({} robots, {} s): {} of {} runs, seed {}, {:.1} s ({} simulated now, {} from the store)",
-        r.method,
-        r.mission,
-        r.robots,
-        r.duration_s,
-        r.budget_used,
-        r.budget,
-        r.seed,
-        r.wall_time_s,
-        r.simulated_now,
-        r.reused_from_store
+        "{}",
+        d.headline(&format!(
+            ", {:.1} s ({} simulated now, {} from the store)",
+            r.wall_time_s, r.simulated_now, r.reused_from_store
+        ))
     );
-    println!("best: {}", r.best);
+    let Some(mean) = d.best_race_mean else {
+        println!("no design: the job ended without elites");
+        return;
+    };
+    println!("best: {}", d.best);
     if let Some(m) = &r.modules {
         println!("modules: {m}");
     }
-    println!(
-        "mean over its {} race runs: {:.4}",
-        r.best_race_runs, r.best_race_mean
-    );
+    println!("mean over its {} race runs: {mean:.4}", d.best_race_runs);
     if let Some(a) = &r.assessment {
         let s = &a.summary;
         println!(
@@ -375,10 +327,7 @@ fn print_text(r: &Report) {
             a.seeds, s.mean, s.sd, s.median, s.q1, s.q3
         );
     }
-    for (k, e) in r.elites.iter().enumerate().skip(1) {
-        println!(
-            "elite {k}: {:.4} over {} runs: {}",
-            e.race_mean, e.race_runs, e.fsm
-        );
+    for line in d.elite_lines() {
+        println!("{line}");
     }
 }

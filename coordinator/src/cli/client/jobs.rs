@@ -1,9 +1,10 @@
 //! `arlequin submit`, `status`, `result` and `cancel`: one call each to the coordinator's Jobs
 //! service (two for `result`), printed as text or JSON.
 
-use super::view::{self, JobJson, ResultJson};
+use super::view::{self, JobJson};
 use super::{ConnectArgs, block_on, print_json};
 use crate::cli::CliError;
+use crate::design_report::DesignReport;
 use crate::irace::iterated::TestKind;
 use crate::methods::Method;
 use proto::v1;
@@ -220,11 +221,11 @@ pub fn result(args: ResultArgs) -> Result<(), CliError> {
             set.write(path)
                 .map_err(|e| CliError::usage(e.to_string()))?;
         }
-        let report = ResultJson::of(&job, &result);
+        let report = DesignReport::from_wire(&job, &result);
         if args.connect.json {
             print_json(&report)
         } else {
-            report.print_text();
+            view::print_result(&report);
             Ok(())
         }
     })

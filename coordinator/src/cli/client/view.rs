@@ -2,6 +2,7 @@
 //! and their text layouts (the job table, one job in detail, a progress line, a result laid out
 //! like `arlequin design`'s).
 
+use crate::design_report::DesignReport;
 use proto::v1;
 use serde::Serialize;
 use sim_core::MissionId;
@@ -264,96 +265,11 @@ fn utc_time(ms: u64) -> String {
 
 /// A finished job's result, with the fields of `arlequin design --json` that the coordinator
 /// knows (no assessment, no timing).
-#[derive(Debug, Serialize)]
-pub struct ResultJson {
-    job: u64,
-    method: String,
-    mission: String,
-    robots: u32,
-    /// 0 when the mission is unknown to this build and the job used its default.
-    duration_s: f64,
-    budget: u64,
-    budget_used: u64,
-    seed: u64,
-    best: String,
-    /// The best network's weights (EvoStick), for `eval --network`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    best_weights: Option<Vec<f64>>,
-    best_race_mean: Option<f64>,
-    best_race_runs: u64,
-    elites: Vec<EliteJson>,
-}
-
-#[derive(Debug, Serialize)]
-struct EliteJson {
-    fsm: String,
-    race_mean: f64,
-    race_runs: u64,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    weights: Vec<f64>,
-}
-
-impl ResultJson {
-    /// The report of `result`, described by `job`.
-    pub fn of(job: &v1::JobInfo, result: &v1::JobResult) -> ResultJson {
-        let spec = job.spec.clone().unwrap_or_default();
-        let best = result.elites.first();
-        let duration_s = if spec.duration_s > 0.0 {
-            spec.duration_s
-        } else {
-            MissionId::from_name(&spec.mission).map_or(0.0, |id| f64::from(id.default_duration_s()))
-        };
-        ResultJson {
-            job: result.id,
-            robots: robots(&spec),
-            duration_s,
-            budget: budget(job),
-            budget_used: result.budget_used,
-            seed: spec.seed,
-            best: best.map(|e| e.text.clone()).unwrap_or_default(),
-            best_weights: best.and_then(|e| (!e.weights.is_empty()).then(|| e.weights.clone())),
-            best_race_mean: best.map(|e| e.mean_score),
-            best_race_runs: best.map_or(0, |e| e.runs),
-            elites: result
-                .elites
-                .iter()
-                .map(|e| EliteJson {
-                    fsm: e.text.clone(),
-                    race_mean: e.mean_score,
-                    race_runs: e.runs,
-                    weights: e.weights.clone(),
-                })
-                .collect(),
-            method: spec.method,
-            mission: spec.mission,
-        }
-    }
-
-    /// Prints the result as `arlequin design` does.
-    pub fn print_text(&self) {
-        println!(
-            "{} design on {} ({} robots, {} s): {} of {} runs, seed {} (job {})",
-            self.method,
-            self.mission,
-            self.robots,
-            self.duration_s,
-            self.budget_used,
-            self.budget,
-            self.seed,
-            self.job
-        );
-        let Some(mean) = self.best_race_mean else {
-            println!("no design: the job ended without elites");
-            return;
-        };
-        println!("best: {}", self.best);
-        println!("mean over its {} race runs: {mean:.4}", self.best_race_runs);
-        for (k, e) in self.elites.iter().enumerate().skip(1) {
-            println!(
-                "elite {k}: {:.4} over {} runs: {}",
-                e.race_mean, e.race_runs, e.fsm
-            );
-        }
+/// Prints a job's result as `arlequin design` prints its own.
+pub fn print_result(r: &DesignReport) {
+    println!("{}", r.headline(&format!(" (job {})", r.job)));
+    for line in r.best_lines().into_iter().chain(r.elite_lines()) {
+        println!("{line}");
     }
 }
 
