@@ -212,6 +212,17 @@ services:
         constraints:
           - node.id == $node
 EOF
+if ((!we_made_swarm)); then
+    # Another node may carry the store label too: the test's coordinator stays here as well.
+    cat >>"$tmp/this-node.yml" <<EOF
+  coordinator:
+    deploy:
+      placement:
+        constraints:
+          - node.labels.arlequin.store == $label
+          - node.id == $node
+EOF
+fi
 docker stack deploy -c "$swarm_dir/stack.yml" -c "$tmp/this-node.yml" "$stack" >"$tmp/deploy.log" 2>&1 || {
     sed 's/^/    /' "$tmp/deploy.log"
     fail "docker stack deploy"
