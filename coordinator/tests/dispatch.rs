@@ -1,6 +1,8 @@
 //! The dispatcher with fake workers (channels instead of streams): credit is never exceeded,
 //! concurrent jobs take turns, lost workers and expired leases re-queue their runs, late,
 //! duplicate and foreign results are ignored, and refused results go to another attempt.
+//! Every test runs on tokio's paused clock: leases, timeouts and heartbeats expire in virtual
+//! time, exactly when the test says, on a fast machine or a slow one.
 
 use coordinator::evaluator::{EvalResult, Evaluator};
 use coordinator::service::dispatch::{DispatchConfig, Dispatcher, RemoteEvaluator};
@@ -70,11 +72,12 @@ fn start(
     (rx, batch)
 }
 
+/// Lets the spawned batches reach the dispatcher (virtual time: nothing real is waited for).
 async fn settle() {
     tokio::time::sleep(Duration::from_millis(20)).await;
 }
 
-#[tokio::test]
+#[tokio::test(start_paused = true)]
 async fn credit_is_never_exceeded_and_jobs_take_turns() {
     let dispatcher = Dispatcher::new(DispatchConfig::default());
     let (r1, b1) = start(&dispatcher, 1, keys(10, 0));
@@ -106,7 +109,7 @@ async fn credit_is_never_exceeded_and_jobs_take_turns() {
     drop((r1, r2));
 }
 
-#[tokio::test]
+#[tokio::test(start_paused = true)]
 async fn a_lost_worker_requeues_and_late_duplicate_and_foreign_results_are_ignored() {
     let dispatcher = Dispatcher::new(DispatchConfig::default());
     let (mut results, batch) = start(&dispatcher, 1, keys(2, 0));
@@ -136,7 +139,7 @@ async fn a_lost_worker_requeues_and_late_duplicate_and_foreign_results_are_ignor
     assert!(dispatcher.stats().ignored >= 3, "{:?}", dispatcher.stats());
 }
 
-#[tokio::test]
+#[tokio::test(start_paused = true)]
 async fn expired_leases_and_silent_workers_move_runs_on() {
     let config = DispatchConfig {
         min_lease: Duration::from_millis(50),
@@ -165,7 +168,7 @@ async fn expired_leases_and_silent_workers_move_runs_on() {
     assert_eq!(dispatcher.stats().workers, 1);
 }
 
-#[tokio::test]
+#[tokio::test(start_paused = true)]
 async fn refused_results_are_retried_then_fail_the_task() {
     let dispatcher = Dispatcher::new(DispatchConfig::default());
     let (mut results, batch) = start(&dispatcher, 1, keys(1, 0));
@@ -183,7 +186,7 @@ async fn refused_results_are_retried_then_fail_the_task() {
     assert!(message.contains("not finite"), "{message}");
 }
 
-#[tokio::test]
+#[tokio::test(start_paused = true)]
 async fn closing_ends_the_batches_in_progress_with_an_error() {
     let dispatcher = Dispatcher::new(DispatchConfig::default());
     let (_results, batch) = start(&dispatcher, 1, keys(3, 0));
