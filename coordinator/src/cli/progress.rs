@@ -9,7 +9,8 @@ use std::time::Duration;
 pub const RUNS: &str = "{bar:30} {pos}/{len} runs [{elapsed_precise}<{eta_precise}] {msg}";
 
 /// Interval of the log lines written in place of a hidden bar, unless the environment
-/// variable `ARLEQUIN_PROGRESS_EVERY` gives another number of seconds (at least 1).
+/// variable `ARLEQUIN_PROGRESS_EVERY` gives another number of seconds (at least 0.1, decimals
+/// allowed).
 pub const LOG_INTERVAL: Duration = Duration::from_secs(60);
 
 /// The interval of the log lines: `ARLEQUIN_PROGRESS_EVERY` seconds, else [`LOG_INTERVAL`].
@@ -17,11 +18,11 @@ fn log_interval() -> Duration {
     let Ok(text) = std::env::var("ARLEQUIN_PROGRESS_EVERY") else {
         return LOG_INTERVAL;
     };
-    match text.trim().parse::<u64>() {
-        Ok(s) if s >= 1 => Duration::from_secs(s),
+    match text.trim().parse::<f64>() {
+        Ok(s) if (0.1..=1e6).contains(&s) => Duration::from_secs_f64(s),
         _ => {
             tracing::warn!(
-                "ARLEQUIN_PROGRESS_EVERY={text}: not a whole number of seconds >= 1; using {}",
+                "ARLEQUIN_PROGRESS_EVERY={text}: not a number of seconds from 0.1 to 1000000; using {}",
                 LOG_INTERVAL.as_secs()
             );
             LOG_INTERVAL
@@ -46,7 +47,7 @@ fn log_while_alive(weak: WeakProgressBar, what: &'static str) {
     let spawned = std::thread::Builder::new()
         .name("progress-log".into())
         .spawn(move || {
-            let tick = Duration::from_millis(250);
+            let tick = Duration::from_millis(50).min(interval);
             let mut waited = Duration::ZERO;
             loop {
                 std::thread::sleep(tick);

@@ -42,25 +42,36 @@ fn design(store: &std::path::Path) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("JSON report")
 }
 
-/// Starts a design and kills it with SIGKILL after `after`.
-fn killed_design(store: &std::path::Path, after: Duration) {
+/// Starts a design and kills it with SIGKILL as soon as its progress log (one line every
+/// 0.1 s) reports at least `runs` runs done; returns whether it was killed (rather than finished
+/// first, which the thresholds below make impossible on any machine: they are well below the
+/// budget and the kill follows the line at once).
+fn killed_design(store: &std::path::Path, runs: u64) -> bool {
+    use std::io::BufRead;
     let mut child = Command::new(tests::arlequin_bin())
         .args(ARGS)
         .arg("--store")
         .arg(store)
+        .env("ARLEQUIN_PROGRESS_EVERY", "0.1")
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .expect("arlequin starts");
-    let started = Instant::now();
-    while started.elapsed() < after {
-        if child.try_wait().expect("child status").is_some() {
-            return; // finished before the kill: still a valid (uninterrupted) case
+    let stderr = child.stderr.take().expect("piped");
+    let mut killed = false;
+    for line in std::io::BufReader::new(stderr).lines() {
+        let Ok(line) = line else { break };
+        let done = line
+            .split_whitespace()
+            .find_map(|w| w.strip_prefix("done="))
+            .and_then(|n| n.parse::<u64>().ok());
+        if done.is_some_and(|d| d >= runs) {
+            killed = child.kill().is_ok();
+            break;
         }
-        std::thread::sleep(Duration::from_millis(20));
     }
-    child.kill().expect("SIGKILL");
-    child.wait().expect("reaped");
+    let status = child.wait().expect("reaped");
+    killed && !status.success()
 }
 
 fn stable(report: &serde_json::Value) -> serde_json::Value {
@@ -86,8 +97,15 @@ fn a_design_killed_twice_resumes_to_the_uninterrupted_result() {
     let total = reference["simulated_now"].as_u64().expect("count");
 
     let store = base.path().join("killed");
-    killed_design(&store, Duration::from_millis(1500));
-    killed_design(&store, Duration::from_millis(1500));
+    // Killed once a fifth of the budget is done, then again past the half.
+    assert!(
+        killed_design(&store, 300),
+        "the first run was killed mid-design"
+    );
+    assert!(
+        killed_design(&store, 800),
+        "the second run was killed mid-design"
+    );
     let resumed = design(&store);
     assert_eq!(
         stable(&resumed),
