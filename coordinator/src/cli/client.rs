@@ -1,6 +1,6 @@
 //! The client commands of a coordinator (`submit`, `status`, `watch`, `result`, `cancel`): the
-//! connection flags they share, the connection itself (TLS, bearer token, connect timeout) and
-//! the translation of gRPC errors into messages and exit codes.
+//! connection flags they share, the connection itself (TLS, bearer token and timeouts, set up by
+//! `proto::transport`) and the translation of gRPC errors into messages and exit codes.
 
 mod jobs;
 mod view;
@@ -11,21 +11,30 @@ pub use view::state_name;
 pub use watch::{WatchArgs, run as watch};
 
 use super::CliError;
+use proto::transport::{
+    EndpointSettings, TokenFlags, bearer, client_endpoint, error_chain, resolve_token,
+};
 use proto::v1::jobs_client::JobsClient;
 use std::future::Future;
 use std::path::PathBuf;
 use std::time::Duration;
 use tonic::Code;
-use tonic::metadata::{AsciiMetadataValue, MetadataValue};
+use tonic::metadata::AsciiMetadataValue;
 use tonic::service::interceptor::InterceptedService;
-use tonic::transport::{Certificate, Channel, ClientTlsConfig, Endpoint};
+use tonic::transport::Channel;
 
 /// Longest wait for the TCP (and TLS) connection to the coordinator.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(5);
 /// Longest wait for the answer to a call other than `Watch`.
 const CALL_TIMEOUT: Duration = Duration::from_secs(30);
-/// Interval of the HTTP/2 pings that detect a dead connection during a long `Watch`.
-const KEEP_ALIVE: Duration = Duration::from_secs(30);
+/// The connection's timeouts; the HTTP/2 pings detect a dead connection during a long `Watch`.
+const SETTINGS: EndpointSettings = EndpointSettings {
+    connect_timeout: CONNECT_TIMEOUT,
+    keep_alive_interval: Duration::from_secs(30),
+    keep_alive_timeout: Duration::from_secs(20),
+    keep_alive_while_idle: false,
+    tcp_keepalive: None,
+};
 
 /// How to reach the coordinator, shared by every client command.
 #[derive(Debug, Clone, clap::Args)]
@@ -105,90 +114,17 @@ impl ConnectArgs {
         }
     }
 
-    /// The token from `--token` or `--token-file` (or their variables), if any.
-    fn token(&self) -> Result<Option<String>, CliError> {
-        let token = match (&self.token, &self.token_file) {
-            (Some(_), Some(_)) => {
-                return Err(CliError::usage(
-                    "give the token with --token (ARLEQUIN_TOKEN) or --token-file \
-                     (ARLEQUIN_TOKEN_FILE), not both",
-                ));
-            }
-            (Some(t), None) => t.trim().to_owned(),
-            (None, Some(file)) => std::fs::read_to_string(file)
-                .map_err(|e| {
-                    CliError::usage(format!("cannot read --token-file {}: {e}", file.display()))
-                })?
-                .trim()
-                .to_owned(),
-            (None, None) => return Ok(None),
-        };
-        if token.is_empty() {
-            return Err(CliError::usage(match &self.token_file {
-                Some(file) => format!("--token-file {}: the file is empty", file.display()),
-                None => "--token: the token is empty".to_owned(),
-            }));
-        }
-        Ok(Some(token))
-    }
-
-    /// The endpoint: URL checked, TLS configured, timeouts set.
-    fn endpoint(&self) -> Result<Endpoint, CliError> {
-        let url = &self.coordinator;
-        let https = if url.starts_with("https://") {
-            true
-        } else if url.starts_with("http://") {
-            false
-        } else {
-            return Err(CliError::usage(format!(
-                "--coordinator {url}: the URL must start with http:// or https://"
-            )));
-        };
-        let endpoint = Endpoint::from_shared(url.clone())
-            .map_err(|e| CliError::usage(format!("--coordinator {url}: {}", causes(&e))))?
-            .connect_timeout(CONNECT_TIMEOUT)
-            .http2_keep_alive_interval(KEEP_ALIVE)
-            .keep_alive_timeout(CONNECT_TIMEOUT * 4);
-        match (&self.ca_cert, https) {
-            (None, false) => Ok(endpoint),
-            (None, true) => Err(CliError::usage(format!(
-                "--coordinator {url}: an https:// coordinator needs --ca-cert FILE (the PEM \
-                 certificate of the authority that signed its certificate)"
-            ))),
-            (Some(_), false) => Err(CliError::usage(format!(
-                "--ca-cert is for TLS: use an https:// URL instead of --coordinator {url}"
-            ))),
-            (Some(file), true) => {
-                let pem = std::fs::read(file).map_err(|e| {
-                    CliError::usage(format!("cannot read --ca-cert {}: {e}", file.display()))
-                })?;
-                let mut tls = ClientTlsConfig::new().ca_certificate(Certificate::from_pem(pem));
-                if let Some(domain) = &self.tls_domain {
-                    tls = tls.domain_name(domain.clone());
-                }
-                endpoint.tls_config(tls).map_err(|e| {
-                    CliError::usage(format!("--ca-cert {}: {}", file.display(), causes(&e)))
-                })
-            }
-        }
-    }
-
     /// Checks the flags, then connects (at most [`CONNECT_TIMEOUT`] per attempt).
     pub async fn connect(&self) -> Result<Session, CliError> {
-        let auth = match self.token()? {
-            Some(t) => {
-                let value: AsciiMetadataValue = MetadataValue::try_from(format!("Bearer {t}"))
-                    .map_err(|_| {
-                        CliError::usage(
-                            "the token holds characters not allowed in a header (printable \
-                             ASCII only)",
-                        )
-                    })?;
-                Auth(Some(value))
-            }
-            None => Auth(None),
-        };
-        let endpoint = self.endpoint()?;
+        let flags = TokenFlags::ARLEQUIN;
+        let token = resolve_token(self.token.as_deref(), self.token_file.as_deref(), flags)?;
+        let auth = Auth(token.as_deref().map(bearer).transpose()?);
+        let endpoint = client_endpoint(
+            &self.coordinator,
+            self.ca_cert.as_deref(),
+            self.tls_domain.as_deref(),
+            SETTINGS,
+        )?;
         let url = self.coordinator.clone();
         let unreachable = |cause: String| CliError {
             code: 1,
@@ -198,7 +134,7 @@ impl ConnectArgs {
         let channel = tokio::time::timeout(CONNECT_TIMEOUT * 2, endpoint.connect())
             .await
             .map_err(|_| unreachable(format!("no answer within {CONNECT_TIMEOUT:?}")))?
-            .map_err(|e| unreachable(causes(&e)))?;
+            .map_err(|e| unreachable(error_chain(&e)))?;
         Ok(Session {
             client: JobsClient::with_interceptor(channel, auth),
             url,
@@ -275,24 +211,6 @@ fn code_name(code: Code) -> String {
         out.push(c.to_ascii_lowercase());
     }
     out
-}
-
-/// An error and its causes, joined by ": " (tonic's own message is only "transport error").
-fn causes(e: &dyn std::error::Error) -> String {
-    let mut parts = vec![e.to_string()];
-    let mut source = e.source();
-    while let Some(s) = source {
-        let text = s.to_string();
-        if !parts.iter().any(|p| p.contains(&text)) {
-            parts.push(text);
-        }
-        source = s.source();
-    }
-    // tonic's own layer says nothing the causes do not.
-    if parts.len() > 1 && parts[0] == "transport error" {
-        parts.remove(0);
-    }
-    parts.join(": ")
 }
 
 /// Runs `f` on a fresh current-thread runtime.

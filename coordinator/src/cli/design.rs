@@ -239,22 +239,11 @@ fn run_engine(
     let started = Instant::now();
     let outcome = runtime.block_on(async {
         // Ctrl-C or SIGTERM (docker stop): stop between race steps with everything flushed.
-        // The SIGTERM handler is registered here, before the first batch, not in the task.
+        // The handlers are registered here, before the first batch, not in the task.
         let flag = cancel.clone();
-        let terminate = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate());
+        let signal = proto::transport::shutdown_signal();
         tokio::spawn(async move {
-            let terminated = async {
-                match terminate {
-                    Ok(mut s) => {
-                        s.recv().await;
-                    }
-                    Err(_) => std::future::pending::<()>().await,
-                }
-            };
-            tokio::select! {
-                _ = tokio::signal::ctrl_c() => {}
-                _ = terminated => {}
-            }
+            signal.await;
             tracing::warn!("stopping after the current batch; the store keeps everything");
             flag.store(true, Ordering::SeqCst);
         });

@@ -93,6 +93,16 @@ impl From<anyhow::Error> for CliError {
     }
 }
 
+impl From<proto::transport::TransportError> for CliError {
+    /// Bad flags or files exit 2, a health endpoint that does not serve exits 1.
+    fn from(e: proto::transport::TransportError) -> Self {
+        CliError {
+            code: if e.is_input() { 2 } else { 1 },
+            message: e.to_string(),
+        }
+    }
+}
+
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();

@@ -2,7 +2,9 @@
 //! health`, the exit-code health check of a running coordinator (for container health checks).
 
 use super::CliError;
-use crate::service::{self, ServeConfig, auth::resolve_token, spec::Limits};
+use super::client::block_on;
+use crate::service::{self, ServeConfig, spec::Limits};
+use proto::transport::{TokenFlags, health_check, resolve_token, shutdown_signal};
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -54,8 +56,11 @@ pub struct ServeArgs {
 
 /// Runs `arlequin serve`.
 pub fn run(args: ServeArgs) -> Result<(), CliError> {
-    let token =
-        resolve_token(args.token.clone(), args.token_file.as_deref()).map_err(CliError::usage)?;
+    let token = resolve_token(
+        args.token.as_deref(),
+        args.token_file.as_deref(),
+        TokenFlags::ARLEQUIN,
+    )?;
     let seconds = |name: &str, v: f64| {
         if v.is_finite() && v > 0.0 && v < 1e6 {
             Ok(Duration::from_secs_f64(v))
@@ -94,21 +99,9 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
         }
         let shutdown = CancellationToken::new();
         let signals = shutdown.clone();
+        let signal = shutdown_signal();
         tokio::spawn(async move {
-            let mut terminate =
-                tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
-            let terminated = async {
-                match terminate.as_mut() {
-                    Some(s) => {
-                        s.recv().await;
-                    }
-                    None => std::future::pending::<()>().await,
-                }
-            };
-            tokio::select! {
-                _ = tokio::signal::ctrl_c() => {}
-                _ = terminated => {}
-            }
+            signal.await;
             signals.cancel();
         });
         service::serve(config, listener, shutdown)
@@ -137,46 +130,10 @@ pub struct HealthArgs {
     timeout_ms: u64,
 }
 
-/// Runs `arlequin health`: exit 0 when serving, 1 otherwise.
+/// Runs `arlequin health`: exit 0 when serving, 1 otherwise (2 for a malformed address).
 pub fn health(args: HealthArgs) -> Result<(), CliError> {
-    use tonic_health::pb::health_check_response::ServingStatus;
-    use tonic_health::pb::{HealthCheckRequest, health_client::HealthClient};
-    let url = if args.addr.contains("://") {
-        args.addr.clone()
-    } else {
-        format!("http://{}", args.addr)
-    };
-    let fail = |message: String| CliError { code: 1, message };
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .map_err(|e| fail(e.to_string()))?;
     let timeout = Duration::from_millis(args.timeout_ms);
-    runtime.block_on(async {
-        let check = async {
-            let endpoint = tonic::transport::Endpoint::from_shared(url.clone())
-                .map_err(|e| CliError::usage(format!("--addr {}: {e}", args.addr)))?
-                .connect_timeout(timeout);
-            let channel = endpoint
-                .connect()
-                .await
-                .map_err(|e| fail(format!("cannot reach {url}: {e}")))?;
-            let response = HealthClient::new(channel)
-                .check(HealthCheckRequest {
-                    service: args.service.clone(),
-                })
-                .await
-                .map_err(|e| fail(format!("health check failed: {}", e.message())))?;
-            match response.into_inner().status() {
-                ServingStatus::Serving => {
-                    println!("serving");
-                    Ok(())
-                }
-                other => Err(fail(format!("not serving: {}", other.as_str_name()))),
-            }
-        };
-        tokio::time::timeout(timeout, check)
-            .await
-            .unwrap_or_else(|_| Err(fail(format!("no answer from {url} within {timeout:?}"))))
-    })
+    block_on(async { Ok(health_check(&args.addr, &args.service, timeout).await?) })?;
+    println!("serving");
+    Ok(())
 }

@@ -49,28 +49,6 @@ impl Interceptor for TokenCheck {
     }
 }
 
-/// Reads a token from `--token`, else from the file `--token-file` (trimmed); an empty token
-/// is an error.
-pub fn resolve_token(
-    token: Option<String>,
-    file: Option<&std::path::Path>,
-) -> Result<Option<String>, String> {
-    let token = match (token, file) {
-        (Some(t), _) => Some(t),
-        (None, Some(path)) => Some(
-            std::fs::read_to_string(path)
-                .map_err(|e| format!("--token-file {}: {e}", path.display()))?
-                .trim()
-                .to_owned(),
-        ),
-        (None, None) => None,
-    };
-    match token {
-        Some(t) if t.is_empty() => Err("the token is empty".to_owned()),
-        t => Ok(t),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
