@@ -2,15 +2,12 @@
 //! with the coordinator is established) and the client check behind `arlequin-worker health`.
 
 use crate::WorkerError;
-use crate::connect::chain;
+use proto::transport::{self, TransportError, error_chain};
 use std::net::SocketAddr;
 use std::time::Duration;
 use tokio_stream::wrappers::TcpListenerStream;
 use tokio_util::sync::{CancellationToken, DropGuard};
 use tonic_health::ServingStatus;
-use tonic_health::pb::HealthCheckRequest;
-use tonic_health::pb::health_check_response::ServingStatus as WireStatus;
-use tonic_health::pb::health_client::HealthClient;
 use tonic_health::server::HealthReporter;
 
 /// The overall service name of the gRPC health protocol.
@@ -66,7 +63,7 @@ impl HealthServer {
                 )
                 .await;
             if let Err(e) = served {
-                tracing::error!("health endpoint on {addr} failed: {}", chain(&e));
+                tracing::error!("health endpoint on {addr} failed: {}", error_chain(&e));
             }
         });
         tracing::info!("serving gRPC health checks on {addr}");
@@ -91,34 +88,14 @@ impl HealthServer {
 /// Asks the health endpoint at `addr` (`HOST:PORT` or an `http://` URL) for the overall
 /// status, within `timeout`. `Ok(())` when it is SERVING; otherwise the reason.
 pub async fn check(addr: &str, timeout: Duration) -> Result<(), String> {
-    let url = if addr.contains("://") {
-        addr.to_owned()
-    } else {
-        format!("http://{addr}")
-    };
-    let endpoint = tonic::transport::Endpoint::from_shared(url.clone())
-        .map_err(|e| format!("invalid address {addr:?}: {}", chain(&e)))?
-        .connect_timeout(timeout);
-    let ask = async {
-        let channel = endpoint
-            .connect()
-            .await
-            .map_err(|e| format!("cannot reach {url}: {}", chain(&e)))?;
-        let response = HealthClient::new(channel)
-            .check(HealthCheckRequest {
-                service: OVERALL.to_owned(),
-            })
-            .await
-            .map_err(|s| format!("health check failed: {:?}: {}", s.code(), s.message()))?;
-        match response.into_inner().status() {
-            WireStatus::Serving => Ok(()),
-            WireStatus::NotServing => Err("not serving (no session with the coordinator)".into()),
-            other => Err(format!("status {}", other.as_str_name())),
-        }
-    };
-    tokio::time::timeout(timeout, ask)
+    transport::health_check(addr, OVERALL, timeout)
         .await
-        .unwrap_or_else(|_| Err(format!("no answer from {url} within {timeout:?}")))
+        .map_err(|e| match e {
+            TransportError::NotServing("NOT_SERVING") => {
+                "not serving (no session with the coordinator)".to_owned()
+            }
+            e => e.to_string(),
+        })
 }
 
 #[cfg(test)]

@@ -9,9 +9,9 @@
 //! credentials) ends it.
 //!
 //! [`run`] is the whole worker; [`Worker`] splits it into binding (validation, health
-//! endpoint) and running. Modules: [`config`] (what to do), [`connect`] (endpoint, TLS,
-//! token, backoff), [`health`] (the health endpoint and its check), `session` (one stream) and
-//! `pool` (the simulation pool).
+//! endpoint) and running. Modules: [`config`] (what to do), [`connect`] (endpoint settings,
+//! backoff; the endpoint, TLS and token come from `proto::transport`), [`health`] (the health
+//! endpoint and its check), `session` (one stream) and `pool` (the simulation pool).
 
 pub mod config;
 pub mod connect;
@@ -21,6 +21,7 @@ mod session;
 
 pub use config::WorkerConfig;
 
+use proto::transport::{self, TransportError};
 use session::{Context, SessionEnd};
 use std::net::SocketAddr;
 use tokio_util::sync::CancellationToken;
@@ -48,6 +49,13 @@ pub enum WorkerError {
     /// Anything else that stops the worker (a port that cannot be bound, no threads).
     #[error("{0}")]
     Fatal(String),
+}
+
+impl From<TransportError> for WorkerError {
+    /// A token, URL or TLS file that cannot work is a configuration error.
+    fn from(e: TransportError) -> WorkerError {
+        WorkerError::Config(e.to_string())
+    }
 }
 
 /// A worker ready to run: its configuration validated, its endpoint built, its health
@@ -88,8 +96,13 @@ impl Worker {
                 config::MAX_NAME_BYTES
             )));
         }
-        let endpoint = connect::endpoint(&config)?;
-        let auth = config.token.as_deref().map(connect::bearer).transpose()?;
+        let endpoint = transport::client_endpoint(
+            &config.coordinator,
+            config.ca_cert.as_deref(),
+            config.tls_domain.as_deref(),
+            connect::SETTINGS,
+        )?;
+        let auth = config.token.as_deref().map(transport::bearer).transpose()?;
         let pool = if config.trivial {
             None
         } else {
@@ -145,7 +158,7 @@ impl Worker {
                     tracing::warn!(
                         "cannot reach the coordinator at {}: {}",
                         ctx.url,
-                        connect::chain(&e)
+                        transport::error_chain(&e)
                     );
                 }
                 Ok(channel) => match session::run(ctx, channel, &shutdown, welcomed_once).await {

@@ -6,6 +6,8 @@
 
 use clap::parser::ValueSource;
 use clap::{ArgMatches, Args, CommandFactory, FromArgMatches, Parser, Subcommand};
+use proto::transport::{Signal, TokenFlags, TransportError, resolve_token, shutdown_signal};
+use std::future::Future;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -104,7 +106,7 @@ fn main() -> ExitCode {
         Some(Command::Health(args)) => health(&args),
         None => match token(&cli.run, &matches) {
             Ok(token) => run(cli.run, token),
-            Err(message) => config_error(&message),
+            Err(e) => config_error(&e.to_string()),
         },
     }
 }
@@ -112,30 +114,19 @@ fn main() -> ExitCode {
 /// The token to send: `--token` or `--token-file` (or their environment variables); one given
 /// on the command line overrides the other's environment variable; both on the command line,
 /// or both from the environment, clash.
-fn token(args: &RunArgs, matches: &ArgMatches) -> Result<Option<String>, String> {
+fn token(args: &RunArgs, matches: &ArgMatches) -> Result<Option<String>, TransportError> {
     let from_command_line = |id| matches.value_source(id) == Some(ValueSource::CommandLine);
-    let (use_token, use_file) = match (&args.token, &args.token_file) {
-        (Some(_), Some(_)) => match (from_command_line("token"), from_command_line("token_file")) {
-            (true, false) => (true, false),
-            (false, true) => (false, true),
-            _ => {
-                return Err(
-                    "--token (ARLEQUIN_TOKEN) and --token-file (ARLEQUIN_TOKEN_FILE) are both \
-                     given: use one"
-                        .into(),
-                );
-            }
-        },
-        (token, file) => (token.is_some(), file.is_some()),
-    };
-    if use_file {
-        let path = args.token_file.as_deref().expect("a token file");
-        return worker::connect::read_token_file(path)
-            .map(Some)
-            .map_err(|e| e.to_string());
+    let (mut token, mut file) = (args.token.as_deref(), args.token_file.as_deref());
+    if token.is_some() && file.is_some() {
+        match (from_command_line("token"), from_command_line("token_file")) {
+            (true, false) => file = None,
+            (false, true) => token = None,
+            _ => return Err(TransportError::TokenTwice(TokenFlags::ARLEQUIN)),
+        }
     }
     // An empty token (say, ARLEQUIN_TOKEN= in a compose file) means none.
-    Ok(args.token.clone().filter(|t| use_token && !t.is_empty()))
+    let token = token.filter(|t| !t.trim().is_empty());
+    resolve_token(token, file, TokenFlags::ARLEQUIN)
 }
 
 fn runtime() -> std::io::Result<tokio::runtime::Runtime> {
@@ -198,7 +189,7 @@ fn run(args: RunArgs, token: Option<String>) -> ExitCode {
     };
     let result = rt.block_on(async {
         let shutdown = CancellationToken::new();
-        tokio::spawn(on_signal(shutdown.clone()));
+        tokio::spawn(on_signal(shutdown_signal(), shutdown.clone()));
         worker::run(config, shutdown).await
     });
     let code = match result {
@@ -219,30 +210,12 @@ fn run(args: RunArgs, token: Option<String>) -> ExitCode {
     std::process::exit(code)
 }
 
-/// Cancels `shutdown` on SIGTERM or Ctrl-C, then makes sure the process ends promptly.
-async fn on_signal(shutdown: CancellationToken) {
-    let ctrl_c = tokio::signal::ctrl_c();
-    #[cfg(unix)]
-    {
-        use tokio::signal::unix::{SignalKind, signal};
-        match signal(SignalKind::terminate()) {
-            Ok(mut term) => {
-                tokio::select! {
-                    _ = ctrl_c => tracing::info!("interrupted: shutting down"),
-                    _ = term.recv() => tracing::info!("SIGTERM: shutting down"),
-                }
-            }
-            Err(e) => {
-                tracing::warn!("cannot watch SIGTERM: {e}");
-                let _ = ctrl_c.await;
-                tracing::info!("interrupted: shutting down");
-            }
-        }
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = ctrl_c.await;
-        tracing::info!("interrupted: shutting down");
+/// Cancels `shutdown` when `signal` (SIGTERM or Ctrl-C) arrives, then makes sure the process
+/// ends promptly.
+async fn on_signal(signal: impl Future<Output = Signal>, shutdown: CancellationToken) {
+    match signal.await {
+        Signal::Interrupt => tracing::info!("interrupted: shutting down"),
+        Signal::Terminate => tracing::info!("SIGTERM: shutting down"),
     }
     shutdown.cancel();
     tokio::time::sleep(SHUTDOWN_GRACE).await;

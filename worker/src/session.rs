@@ -3,9 +3,10 @@
 //! ends, the coordinator refuses the worker, or the worker shuts down.
 
 use crate::WorkerError;
-use crate::connect::{MAX_DECODING_MESSAGE_SIZE, chain};
+use crate::connect::MAX_DECODING_MESSAGE_SIZE;
 use crate::health::HealthStatus;
 use crate::pool::{Pool, error_result, trivial_evaluation};
+use proto::transport::error_chain;
 use proto::v1::coordinator_message::Kind as In;
 use proto::v1::work_client::WorkClient;
 use proto::v1::worker_message::Kind as Out;
@@ -85,7 +86,7 @@ fn from_status(status: &Status, welcomed: bool) -> SessionEnd {
         }),
         code => lost(
             welcomed,
-            format!("stream failed ({code:?}): {}", chain(status)),
+            format!("stream failed ({code:?}): {}", error_chain(status)),
         ),
     }
 }
