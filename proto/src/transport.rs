@@ -323,7 +323,7 @@ pub async fn health_check(
     };
     tokio::time::timeout(timeout, ask)
         .await
-        .unwrap_or_else(|_| Err(TransportError::HealthTimeout { url, timeout }))
+        .unwrap_or(Err(TransportError::HealthTimeout { url, timeout }))
 }
 
 /// The signal that asked a process to stop.
