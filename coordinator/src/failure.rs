@@ -49,3 +49,13 @@ impl From<anyhow::Error> for Failure {
         Failure::run(format!("{e:#}"))
     }
 }
+
+impl From<proto::transport::TransportError> for Failure {
+    /// Bad flags or files exit 2, a health endpoint that does not serve exits 1.
+    fn from(e: proto::transport::TransportError) -> Self {
+        Failure {
+            code: if e.is_input() { 2 } else { 1 },
+            message: e.to_string(),
+        }
+    }
+}

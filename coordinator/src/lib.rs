@@ -1,4 +1,5 @@
-//! coordinator: design loops, store, service and the arlequin CLI.
+//! coordinator: design loops, store, service, studies and module sets; the `arlequin` command
+//! line (`src/main.rs` and `src/cli/`, not part of the library) is a thin layer over this API.
 //!
 //! # Layout
 //! - [`irace`]: the numerical core of iterated racing (budget formulas, statistical tests,
@@ -20,9 +21,7 @@
 //! - [`stats`]: means, medians, quantiles, summaries and boxplot statistics of score samples.
 //! - [`study`]: a study of every method on every mission (configuration, runner, results).
 //! - [`service`]: the gRPC design service (`arlequin serve`): jobs, workers, dispatch.
-//! - [`cli`]: the `arlequin` command line.
 
-pub mod cli;
 pub mod design_report;
 pub mod engine;
 pub mod evaluator;

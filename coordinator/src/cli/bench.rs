@@ -161,7 +161,7 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
                 mission.validate().map_err(CliError::usage)?;
                 let mut times = Vec::new();
                 for rep in 0..args.reps {
-                    let seed = crate::seeds::bench_seed(u64::from(rep));
+                    let seed = coordinator::seeds::bench_seed(u64::from(rep));
                     let controllers = vec![Pfsm::new(&spec); n as usize];
                     let start = Instant::now();
                     let mut sim = Simulation::new(
@@ -177,7 +177,7 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
                     bar.inc(1);
                 }
                 times.sort_by(f64::total_cmp);
-                let median = crate::stats::quantile_sorted(&times, 0.5);
+                let median = coordinator::stats::quantile_sorted(&times, 0.5);
                 let steps = f64::from(n) * f64::from(mission.ticks);
                 rows.push(Row {
                     mission: m.name(),

@@ -4,10 +4,10 @@
 //! time per run of the same mission, measured in the same invocation.
 
 use super::CliError;
-use crate::engine::{self, JobSpec};
-use crate::evaluator::trivial::TrivialEvaluator;
-use crate::methods::{self, MethodOptions, RacingJobOptions};
-use crate::store::Store;
+use coordinator::engine::{self, JobSpec};
+use coordinator::evaluator::trivial::TrivialEvaluator;
+use coordinator::methods::{self, MethodOptions, RacingJobOptions};
+use coordinator::store::Store;
 use serde::Serialize;
 use sim_core::controllers::pfsm::{Pfsm, parse_config};
 use sim_core::missions::{MissionId, MissionKind, MissionSpec};

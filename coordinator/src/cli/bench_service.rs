@@ -8,14 +8,14 @@
 
 use super::CliError;
 use super::bench_design::dir_size;
-use crate::engine::{self, JobSpec};
-use crate::evaluator::LocalEvaluator;
-use crate::irace::iterated::TestKind;
-use crate::methods::{self, DesignRequest, Method, MethodOptions, RacingJobOptions};
-use crate::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
-use crate::service::dispatch::{DispatchConfig, Dispatcher, RemoteEvaluator};
-use crate::service::{self, ServeConfig};
-use crate::store::Store;
+use coordinator::engine::{self, JobSpec};
+use coordinator::evaluator::LocalEvaluator;
+use coordinator::irace::iterated::TestKind;
+use coordinator::methods::{self, DesignRequest, Method, MethodOptions, RacingJobOptions};
+use coordinator::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
+use coordinator::service::dispatch::{DispatchConfig, Dispatcher, RemoteEvaluator};
+use coordinator::service::{self, ServeConfig};
+use coordinator::store::Store;
 use proto::v1;
 use serde::Serialize;
 use sim_core::controllers::pfsm::parse_config;
@@ -66,7 +66,7 @@ pub struct ServiceBench {
 }
 
 fn median(v: Vec<f64>) -> Option<f64> {
-    (!v.is_empty()).then(|| crate::stats::median(&v))
+    (!v.is_empty()).then(|| coordinator::stats::median(&v))
 }
 
 fn fail(message: impl std::fmt::Display) -> CliError {

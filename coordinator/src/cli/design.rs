@@ -4,13 +4,13 @@
 
 use super::CliError;
 use super::options::{MissionArgs, ModelName, engine_parts, store_dir, thread_pool};
-use crate::design_report::DesignReport;
-use crate::engine::{self, EngineError, JobSpec};
-use crate::irace::iterated::TestKind;
-use crate::methods::{self, Method};
-use crate::optimizer::Progress;
-use crate::stats::Summary;
-use crate::store::Store;
+use coordinator::design_report::DesignReport;
+use coordinator::engine::{self, EngineError, JobSpec};
+use coordinator::irace::iterated::TestKind;
+use coordinator::methods::{self, Method};
+use coordinator::optimizer::Progress;
+use coordinator::stats::Summary;
+use coordinator::store::Store;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -92,7 +92,7 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
     // (methods::job_spec refuses one given to them).
     let modules = if args.modules.is_some() || args.method == Method::Arlequin {
         Some(
-            crate::modules::shipped::weights_or_default(args.modules.as_deref())
+            coordinator::modules::shipped::weights_or_default(args.modules.as_deref())
                 .map_err(|e| CliError::usage(e.to_string()))?,
         )
     } else {
@@ -132,7 +132,7 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
         design: DesignReport::of(job, &spec, r),
         modules: (spec.method() == Method::Arlequin).then(|| {
             args.modules.as_ref().map_or_else(
-                || format!("{} (shipped)", crate::modules::shipped::PATH),
+                || format!("{} (shipped)", coordinator::modules::shipped::PATH),
                 |p| p.display().to_string(),
             )
         }),
@@ -251,7 +251,7 @@ fn progress_bar(budget: u64) -> ProgressBar {
 fn assess(
     args: &DesignArgs,
     spec: &JobSpec,
-    result: &crate::optimizer::DesignResult,
+    result: &coordinator::optimizer::DesignResult,
 ) -> Result<Option<Assessment>, CliError> {
     let Some(best) = result.elites.first() else {
         return Ok(None);
@@ -265,8 +265,8 @@ fn assess(
             control: best.candidate.control.clone(),
             mission: spec.mission,
             model,
-            seed: crate::seeds::run_seed(
-                crate::seeds::Purpose::Assessment,
+            seed: coordinator::seeds::run_seed(
+                coordinator::seeds::Purpose::Assessment,
                 spec.seed,
                 u64::from(i),
             ),

@@ -3,7 +3,7 @@
 
 use super::CliError;
 use super::options::{ControlArgs, MissionArgs, ModelName, thread_pool};
-use crate::stats::Summary;
+use coordinator::stats::Summary;
 use rayon::prelude::*;
 use serde::Serialize;
 use sim_core::controllers::neural::print_network;
@@ -72,7 +72,7 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
             control: control.clone(),
             mission,
             model,
-            seed: crate::seeds::eval_run_seed(args.seed, u64::from(i)),
+            seed: coordinator::seeds::eval_run_seed(args.seed, u64::from(i)),
         })
         .collect();
     let bar = super::progress::bar(
@@ -122,7 +122,7 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
         },
         modules: match &control {
             ControlSoftware::Arlequin { .. } => Some(args.control.modules.as_ref().map_or_else(
-                || format!("{} (shipped)", crate::modules::shipped::PATH),
+                || format!("{} (shipped)", coordinator::modules::shipped::PATH),
                 |p| p.display().to_string(),
             )),
             _ => None,

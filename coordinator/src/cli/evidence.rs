@@ -4,8 +4,8 @@
 use super::CliError;
 use super::modules::TRAINING_MISSIONS;
 use super::options::{TrainingArgs, thread_pool};
-use crate::modules::evidence::{EvidenceRow, evidence_row, modules_of_parts};
-use crate::stats::Summary;
+use coordinator::modules::evidence::{EvidenceRow, evidence_row, modules_of_parts};
+use coordinator::stats::Summary;
 use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
 use std::path::PathBuf;
@@ -35,11 +35,11 @@ pub struct EvidenceArgs {
 
 /// Runs the command.
 pub fn run(args: EvidenceArgs) -> Result<(), CliError> {
-    let usage = |e: crate::modules::ModuleError| CliError::usage(e.to_string());
+    let usage = |e: coordinator::modules::ModuleError| CliError::usage(e.to_string());
     // (behaviour id, module) of each row.
     let modules: Vec<(usize, Network)> = match &args.parts {
         Some(path) => {
-            let parts = crate::modules::parts::ModuleParts::read(path).map_err(usage)?;
+            let parts = coordinator::modules::parts::ModuleParts::read(path).map_err(usage)?;
             if parts.modules.is_empty() {
                 return Err(CliError::usage(format!(
                     "--parts {}: holds single designs only, no module; merge the designs first",
@@ -49,8 +49,8 @@ pub fn run(args: EvidenceArgs) -> Result<(), CliError> {
             modules_of_parts(&parts)
         }
         None => {
-            let set =
-                crate::modules::shipped::read_or_default(args.modules.as_deref()).map_err(usage)?;
+            let set = coordinator::modules::shipped::read_or_default(args.modules.as_deref())
+                .map_err(usage)?;
             (0..BEHAVIOUR_NAMES.len())
                 .map(|b| (b, set.network(b)))
                 .collect()

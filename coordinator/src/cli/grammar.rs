@@ -2,7 +2,7 @@
 //! parameter-file format, or as JSON.
 
 use super::CliError;
-use crate::space::{Domain, Expr, ParamSpace, arlequin, chocolate, write_parameter_file};
+use coordinator::space::{Domain, Expr, ParamSpace, arlequin, chocolate, write_parameter_file};
 use serde_json::{Value, json};
 
 /// Arguments of `arlequin grammar`.

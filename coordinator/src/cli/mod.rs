@@ -65,18 +65,8 @@ enum Command {
     Cancel(client::CancelArgs),
 }
 
-/// A failure with its exit code (the library's [`crate::failure::Failure`]).
-pub use crate::failure::Failure as CliError;
-
-impl From<proto::transport::TransportError> for CliError {
-    /// Bad flags or files exit 2, a health endpoint that does not serve exits 1.
-    fn from(e: proto::transport::TransportError) -> Self {
-        CliError {
-            code: if e.is_input() { 2 } else { 1 },
-            message: e.to_string(),
-        }
-    }
-}
+/// A failure with its exit code (the library's `coordinator::failure::Failure`).
+pub use coordinator::failure::Failure as CliError;
 
 /// Entry point of the binary.
 pub fn main() -> ExitCode {

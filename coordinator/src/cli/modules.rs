@@ -7,10 +7,10 @@
 
 use super::CliError;
 use super::options::{TrainingArgs, engine_parts, store_dir, thread_pool};
-use crate::modules::parts::{self, DesignPart, ModuleParts};
-use crate::modules::pipeline::{self, ModulePlan};
-use crate::modules::{Module, ModuleSet, Provenance};
-use crate::store::Store;
+use coordinator::modules::parts::{self, DesignPart, ModuleParts};
+use coordinator::modules::pipeline::{self, ModulePlan};
+use coordinator::modules::{Module, ModuleSet, Provenance};
+use coordinator::store::Store;
 use rayon::prelude::*;
 use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::spec::BEHAVIOUR_NAMES;
@@ -20,7 +20,7 @@ use sim_core::{ControlSoftware, EvalKey, ModelParams, evaluate};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
-pub use crate::modules::pipeline::TRAINING_MISSIONS;
+pub use coordinator::modules::pipeline::TRAINING_MISSIONS;
 
 /// Arguments of `arlequin modules`.
 #[derive(Debug, clap::Args)]
@@ -122,7 +122,7 @@ pub fn run(args: ModulesArgs) -> Result<(), CliError> {
         ModulesCommand::Evidence(e) => super::evidence::run(e),
         ModulesCommand::Merge { parts, out } => merge(&parts, &out),
         ModulesCommand::ExportNeat { modules, dir } => {
-            let set = crate::modules::shipped::read_or_default(modules.as_deref())
+            let set = coordinator::modules::shipped::read_or_default(modules.as_deref())
                 .map_err(|e| CliError::usage(e.to_string()))?;
             for p in set
                 .export_neat_all(&dir)
@@ -351,8 +351,8 @@ fn import(args: ImportArgs) -> Result<(), CliError> {
                         control: ControlSoftware::Network(network.clone()),
                         mission,
                         model: ModelParams::DESIGN,
-                        seed: crate::seeds::run_seed(
-                            crate::seeds::Purpose::ImportReevaluation,
+                        seed: coordinator::seeds::run_seed(
+                            coordinator::seeds::Purpose::ImportReevaluation,
                             args.seed,
                             u64::from(i),
                         ),

@@ -1,7 +1,7 @@
 //! Options shared by the commands that run simulations: mission, robots, duration, threads.
 
 use super::CliError;
-pub use crate::local::{ModelName, engine_parts, mission_spec, store_dir, thread_pool};
+pub use coordinator::local::{ModelName, engine_parts, mission_spec, store_dir, thread_pool};
 use sim_core::missions::{DEFAULT_ROBOTS, MissionId, MissionSpec};
 
 /// Mission options as given on the command line.
@@ -106,7 +106,7 @@ pub fn control_software(
     let arlequin = arlequin || modules.is_some();
     let control = match (fsm, network, arlequin) {
         (Some(text), _, true) => {
-            let set = crate::modules::shipped::read_or_default(modules)
+            let set = coordinator::modules::shipped::read_or_default(modules)
                 .map_err(|e| CliError::usage(e.to_string()))?;
             ControlSoftware::Arlequin {
                 fsm: parse_arlequin_config(text).map_err(fsm_error)?,

@@ -97,7 +97,7 @@ pub fn run(args: RenderArgs) -> Result<(), CliError> {
         control,
         mission,
         model,
-        seed: crate::seeds::eval_run_seed(args.seed, 0),
+        seed: coordinator::seeds::eval_run_seed(args.seed, 0),
     };
     let (arena, floor, frames, score) = record(&key)?;
     let rec = Recording {

@@ -3,7 +3,7 @@
 
 use super::CliError;
 use super::client::block_on;
-use crate::service::{self, ServeConfig, spec::Limits};
+use coordinator::service::{self, ServeConfig, spec::Limits};
 use proto::transport::{TokenFlags, health_check, resolve_token, shutdown_signal};
 use std::io::Write as _;
 use std::path::PathBuf;

@@ -4,9 +4,9 @@
 use super::view::{self, JobJson};
 use super::{ConnectArgs, block_on, print_json};
 use crate::cli::CliError;
-use crate::design_report::DesignReport;
-use crate::irace::iterated::TestKind;
-use crate::methods::Method;
+use coordinator::design_report::DesignReport;
+use coordinator::irace::iterated::TestKind;
+use coordinator::methods::Method;
 use proto::v1;
 use std::path::PathBuf;
 use tonic::Code;
@@ -92,7 +92,7 @@ impl SubmitArgs {
     fn spec(&self) -> Result<v1::JobSpec, CliError> {
         // Arlequin without --modules sends the shipped module set.
         let modules = if self.modules.is_some() || self.method == Method::Arlequin {
-            crate::modules::shipped::weights_or_default(self.modules.as_deref())
+            coordinator::modules::shipped::weights_or_default(self.modules.as_deref())
                 .map_err(|e| CliError::usage(e.to_string()))?
                 .into_iter()
                 .map(|weights| v1::Network { weights })
@@ -216,7 +216,7 @@ pub fn result(args: ResultArgs) -> Result<(), CliError> {
                     "--modules-out: job {id} is not a module generation"
                 )));
             }
-            let set = crate::modules::ModuleSet::from_json(&result.module_set_json)
+            let set = coordinator::modules::ModuleSet::from_json(&result.module_set_json)
                 .map_err(|e| CliError::from(anyhow::anyhow!("job {id}: {e}")))?;
             set.write(path)
                 .map_err(|e| CliError::usage(e.to_string()))?;

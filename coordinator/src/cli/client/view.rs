@@ -2,7 +2,7 @@
 //! and their text layouts (the job table, one job in detail, a progress line, a result laid out
 //! like `arlequin design`'s).
 
-use crate::design_report::DesignReport;
+use coordinator::design_report::DesignReport;
 use proto::v1;
 use serde::Serialize;
 use sim_core::MissionId;

@@ -14,7 +14,7 @@ mod remote;
 mod report;
 
 use super::CliError;
-use crate::study::{config, results, run};
+use coordinator::study::{config, results, run};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -73,7 +73,7 @@ pub fn run_experiment(args: ExperimentArgs) -> Result<(), CliError> {
         }
     });
     let remote = args.remote.coordinator.is_some().then_some(&args.remote);
-    let remote = remote.map(|r| r as &dyn crate::study::RemoteDesigns);
+    let remote = remote.map(|r| r as &dyn coordinator::study::RemoteDesigns);
     let outcome = run::run(&plan, &text, &args.out, args.threads, remote, &bar, &cancel)?;
     let results = args.out.join("results.json");
     if args.json {
@@ -123,7 +123,7 @@ pub fn run_report(args: ReportArgs) -> Result<(), CliError> {
 /// The study's progress as a progress bar.
 struct Bar(indicatif::ProgressBar);
 
-impl crate::study::StudyProgress for Bar {
+impl coordinator::study::StudyProgress for Bar {
     fn set_length(&self, runs: u64) {
         self.0.set_length(runs);
     }

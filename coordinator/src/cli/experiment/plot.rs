@@ -5,7 +5,7 @@
 
 use super::report::{MissionReport, Report};
 use crate::cli::CliError;
-use crate::stats::BoxStats;
+use coordinator::stats::BoxStats;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

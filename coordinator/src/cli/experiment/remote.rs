@@ -7,13 +7,13 @@
 
 use crate::cli::CliError;
 use crate::cli::client::{ConnectArgs, Session};
-use crate::engine::JobSpec;
-use crate::optimizer::DesignResult;
-use crate::service::spec::{job_spec_to_wire, result_from_wire};
-use crate::store::{JobStatus, Store};
-use crate::study::config::{self, Plan};
-use crate::study::results::write_atomic;
-use crate::study::{RemoteDesigns, StudyProgress};
+use coordinator::engine::JobSpec;
+use coordinator::optimizer::DesignResult;
+use coordinator::service::spec::{job_spec_to_wire, result_from_wire};
+use coordinator::store::{JobStatus, Store};
+use coordinator::study::config::{self, Plan};
+use coordinator::study::results::write_atomic;
+use coordinator::study::{RemoteDesigns, StudyProgress};
 use proto::v1;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -102,7 +102,7 @@ fn run_designs(
     let Some(url) = &remote.coordinator else {
         return Ok(0);
     };
-    let store_err = |e: crate::store::StoreError| CliError::from(anyhow::Error::from(e));
+    let store_err = |e: coordinator::store::StoreError| CliError::from(anyhow::Error::from(e));
     let jobs = store.jobs().map_err(store_err)?;
     let finished = |spec: &JobSpec| {
         jobs.iter()
@@ -176,7 +176,7 @@ async fn follow_all(
     let budget = |p: &Pending| p.spec.budget;
     while !pending.is_empty() {
         if cancel.load(Ordering::SeqCst) {
-            return Err(crate::study::run::interrupted());
+            return Err(coordinator::study::run::interrupted());
         }
         // Submit what is not yet submitted, until the coordinator says it runs enough jobs.
         for p in pending.iter_mut().filter(|p| p.job.is_none()) {
@@ -281,7 +281,7 @@ async fn follow_all(
 
 /// Records `result` as the result of a finished job of `spec` in the experiment's store.
 fn store_result(store: &Store, spec: &JobSpec, result: &DesignResult) -> Result<(), CliError> {
-    let store_err = |e: crate::store::StoreError| CliError::from(anyhow::Error::from(e));
+    let store_err = |e: coordinator::store::StoreError| CliError::from(anyhow::Error::from(e));
     let jobs = store.jobs().map_err(store_err)?;
     let id = match jobs.iter().find(|j| j.spec == *spec) {
         Some(j) => j.id,

@@ -5,8 +5,8 @@
 
 use super::results::{DesignRecord, Results, write_atomic};
 use crate::cli::CliError;
-use crate::irace::wilcoxon::{SignedRankMethod, pseudo_median, signed_rank_test};
-use crate::stats::BoxStats;
+use coordinator::irace::wilcoxon::{SignedRankMethod, pseudo_median, signed_rank_test};
+use coordinator::stats::BoxStats;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
