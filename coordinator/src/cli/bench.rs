@@ -30,7 +30,7 @@ pub struct BenchArgs {
     /// Only this PFSM: `exploration` or `attraction` (default: both).
     #[arg(long)]
     fsm: Option<String>,
-    /// Run length, seconds.
+    /// Run length, seconds (also of the `--service` design's runs).
     #[arg(long, default_value_t = 180)]
     duration: u32,
     /// Timed runs per configuration (the median is reported).
@@ -49,7 +49,7 @@ pub struct BenchArgs {
     /// workers, then the coordinator's capacity with instant workers.
     #[arg(long, conflicts_with = "optimizer")]
     service: bool,
-    /// Budget of the `--service` design (AGGREGATION-XOR, 20 robots, 180 s).
+    /// Budget of the `--service` design (AGGREGATION-XOR, 20 robots, runs of --duration s).
     #[arg(long, default_value_t = 1500)]
     service_budget: u64,
     /// Measure only the coordinator's capacity part of `--service`.
@@ -104,6 +104,7 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
             } else {
                 args.service_reps
             },
+            duration_s: args.duration,
             workers: args.workers,
             worker_slots: args.worker_slots,
             bin: args.worker_bin.clone(),

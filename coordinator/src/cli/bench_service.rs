@@ -35,6 +35,8 @@ pub struct Settings {
     pub budget: u64,
     /// Repetitions of the comparison (0: capacity only).
     pub reps: u32,
+    /// Run length of the compared design's runs, s (20 robots on AGGREGATION-XOR).
+    pub duration_s: u32,
     /// Worker processes.
     pub workers: u32,
     /// Slots of each worker in the design comparison.
@@ -128,7 +130,10 @@ pub fn run(settings: &Settings) -> Result<(), CliError> {
         .map_err(fail)?;
     let spec = methods::job_spec(&DesignRequest {
         method: Method::Chocolate,
-        mission: MissionSpec::new(MissionId::AggregationXor),
+        mission: MissionSpec {
+            ticks: settings.duration_s * sim_core::params::TICKS_PER_SECOND,
+            ..MissionSpec::new(MissionId::AggregationXor)
+        },
         budget: settings.budget,
         seed: 1,
         non_elitist: false,

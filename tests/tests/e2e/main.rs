@@ -1,5 +1,6 @@
 //! End-to-end tests: repository checks and the real binaries.
 
+mod bench;
 mod cluster;
 mod experiment_remote;
 mod resume;

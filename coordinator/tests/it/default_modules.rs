@@ -1,12 +1,8 @@
 //! The shipped module set as Arlequin's default, through the real binary: every command that
 //! takes `--modules` gives without it what it gives with `--modules` naming the shipped file.
 
-use assert_cmd::Command;
+use super::common::arlequin;
 use std::path::PathBuf;
-
-fn arlequin() -> Command {
-    Command::cargo_bin("arlequin").expect("the arlequin binary")
-}
 
 fn shipped() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

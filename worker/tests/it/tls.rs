@@ -1,9 +1,7 @@
 //! The worker over TLS: it verifies the coordinator against `--ca-cert`, under the name of
 //! `--tls-domain` when the URL's host is not in the certificate.
 
-mod common;
-
-use common::{FakeCoordinator, bounded, config};
+use super::common::{FakeCoordinator, bounded, config};
 use std::path::PathBuf;
 use std::time::Duration;
 use tokio_util::sync::CancellationToken;

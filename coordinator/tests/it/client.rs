@@ -3,6 +3,7 @@
 //! local port while the `arlequin` binary runs. Jobs of the fake: 1 running, 2 finished, 3 failed,
 //! 4 cancelled, 42 (every submission) finished; any other id is not found.
 
+use super::common::json;
 use assert_cmd::Command;
 use coordinator::modules::{Module, ModuleSet, Provenance};
 use proto::v1;
@@ -312,10 +313,6 @@ fn run(c: &mut Command) -> (i32, String, String) {
 /// `arlequin` without a coordinator running: the command line `line` (split at white space).
 fn alone(line: &str) -> (i32, String, String) {
     run(bare().args(line.split_whitespace()))
-}
-
-fn json(s: &str) -> Value {
-    serde_json::from_str(s).unwrap_or_else(|e| panic!("not JSON ({e}): {s}"))
 }
 
 /// A valid module-set file in `dir`, and its weights.

@@ -2,11 +2,7 @@
 //! the allowed values (exit 2) and nothing is overwritten; the result does not depend on the
 //! thread count; the grammar prints in irace's format.
 
-use assert_cmd::Command;
-
-fn arlequin() -> Command {
-    Command::cargo_bin("arlequin").expect("the arlequin binary")
-}
+use super::common::arlequin;
 
 const SMALL: &[&str] = &[
     "design",

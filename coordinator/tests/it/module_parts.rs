@@ -4,12 +4,8 @@
 //! designs, another plan, modules out of order, unknown or of another plan inside a file) are
 //! refused by name.
 
-use assert_cmd::Command;
+use super::common::arlequin;
 use std::path::Path;
-
-fn arlequin() -> Command {
-    Command::cargo_bin("arlequin").expect("the arlequin binary")
-}
 
 /// `modules generate` of a tiny plan (seed `seed`), optionally for some behaviours only.
 fn generate(out: &Path, seed: &str, behaviours: Option<&str>) {

@@ -1,9 +1,7 @@
 //! The worker library against a fake coordinator: hello, evaluations, batching, reconnection,
 //! token, health, refusal and shutdown.
 
-mod common;
-
-use common::{FakeCoordinator, bounded, config, small_key, task};
+use super::common::{FakeCoordinator, bounded, config, small_key, task};
 use proto::v1::task_result::Outcome;
 use proto::v1::worker_message::Kind as Out;
 use std::collections::BTreeMap;

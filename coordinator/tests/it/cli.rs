@@ -1,41 +1,10 @@
 //! The `arlequin` binary end to end: help texts, `missions`, `eval` (JSON report, thread-count
 //! independence), `bench`, and the exit code 2 with a precise message for every kind of bad input.
 
-use assert_cmd::Command;
-use serde_json::Value;
+use super::common::{arlequin, bad_input, json, ok};
 
 /// Attract, and stop once on black.
 const FSM: &str = "--nstates 2 --s0 4 --att0 5 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.03 --s1 1";
-
-fn arlequin() -> Command {
-    let mut c = Command::cargo_bin("arlequin").expect("the arlequin binary is built");
-    c.env_remove("ARLEQUIN_LOG");
-    c
-}
-
-/// Runs `arlequin args`, expects success, returns stdout.
-fn ok(args: &[&str]) -> String {
-    let out = arlequin().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "arlequin {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-/// Runs `arlequin args`, expects exit code 2, returns stderr.
-fn bad_input(args: &[&str]) -> String {
-    let out = arlequin().args(args).output().unwrap();
-    let stderr = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(out.status.code(), Some(2), "arlequin {args:?}: {stderr}");
-    assert!(out.stdout.is_empty(), "arlequin {args:?} printed a result");
-    stderr
-}
-
-fn json(s: &str) -> Value {
-    serde_json::from_str(s).unwrap_or_else(|e| panic!("not JSON ({e}): {s}"))
-}
 
 /// `arlequin eval` on AGGREGATION-XOR with the given extra arguments.
 fn eval_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {

@@ -1,9 +1,7 @@
 //! The `arlequin-worker` binary: its options and exit codes, its health subcommand, a refusal
 //! (exit 1) and a SIGTERM (exit 0) against a fake coordinator.
 
-mod common;
-
-use common::{FakeCoordinator, bounded};
+use super::common::{FakeCoordinator, bounded};
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};

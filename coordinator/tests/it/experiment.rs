@@ -2,13 +2,9 @@
 //! resumes from its store without simulating again, refuses another configuration, and its
 //! report writes Markdown, HTML, SVG and PNG; configuration errors exit 2 naming the key.
 
-use assert_cmd::Command;
+use super::common::arlequin;
 use std::path::Path;
 use std::time::Instant;
-
-fn arlequin() -> Command {
-    Command::cargo_bin("arlequin").expect("the arlequin binary")
-}
 
 const TINY: &str = r#"
 missions = ["aggregation-xor"]

@@ -3,7 +3,7 @@
 //! PFSM, the HTML replay (steps + 1 embedded frames, the state legend, no external resources),
 //! and exit code 2 on bad input.
 
-use assert_cmd::Command;
+use super::common::{bad_input, json, ok};
 use serde_json::Value;
 use std::path::Path;
 
@@ -11,36 +11,6 @@ use std::path::Path;
 const FSM: &str = "--nstates 2 --s0 4 --att0 5 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.03 --s1 1";
 /// Five robots for five seconds.
 const TINY: [&str; 4] = ["--robots", "5", "--duration", "5"];
-
-fn arlequin() -> Command {
-    let mut c = Command::cargo_bin("arlequin").expect("the arlequin binary is built");
-    c.env_remove("ARLEQUIN_LOG");
-    c
-}
-
-/// Runs `arlequin args`, expects success, returns stdout.
-fn ok(args: &[&str]) -> String {
-    let out = arlequin().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "arlequin {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-/// Runs `arlequin args`, expects exit code 2, returns stderr.
-fn bad_input(args: &[&str]) -> String {
-    let out = arlequin().args(args).output().unwrap();
-    let stderr = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(out.status.code(), Some(2), "arlequin {args:?}: {stderr}");
-    assert!(out.stdout.is_empty(), "arlequin {args:?} printed a result");
-    stderr
-}
-
-fn json(s: &str) -> Value {
-    serde_json::from_str(s).unwrap_or_else(|e| panic!("not JSON ({e}): {s}"))
-}
 
 /// `arlequin render` of FSM on `mission` with seed 7, writing into `dir`; returns its JSON report.
 fn render(dir: &Path, mission: &str, extra: &[&str]) -> Value {
@@ -379,6 +349,13 @@ fn attribute_after<'a>(dom: &'a str, from: usize, name: &str) -> &'a str {
 #[test]
 fn the_replay_draws_and_plays_in_headless_chromium_without_errors() {
     let Some(browser) = chromium() else {
+        // CI installs the browser (.ci/run); there a missing one is a failure, unless .ci/run
+        // could not install it and said so in its own visible line (ARLEQUIN_NO_CHROMIUM=1).
+        let declared = std::env::var("ARLEQUIN_NO_CHROMIUM").is_ok_and(|v| v == "1");
+        assert!(
+            std::env::var("CI").is_err() || declared,
+            "no chromium on the PATH under CI: .ci/run installs Debian's chromium package"
+        );
         eprintln!(
             "skipped: no chromium on the PATH (Debian's chromium package); set ARLEQUIN_CHROMIUM"
         );

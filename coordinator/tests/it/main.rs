@@ -1,0 +1,18 @@
+//! The integration tests of the coordinator, in one test binary: the library through its public
+//! API, and the `arlequin` binary as a person runs it.
+
+mod cli;
+mod client;
+mod common;
+mod default_modules;
+mod design;
+mod dispatch;
+mod engine;
+mod evo;
+mod experiment;
+mod module_parts;
+mod modules;
+mod racing;
+mod render;
+mod shipped_parts;
+mod space;

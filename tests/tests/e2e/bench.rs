@@ -1,0 +1,64 @@
+//! `arlequin bench --optimizer` and `arlequin bench --service` at small sizes: each runs to its
+//! end and reports what it measured, and the service's design equals the embedded one.
+
+use std::process::Command;
+
+fn bench(args: &[&str]) -> serde_json::Value {
+    let out = Command::new(tests::arlequin_bin())
+        .arg("bench")
+        .args(args)
+        .arg("--json")
+        .output()
+        .expect("arlequin runs");
+    assert!(
+        out.status.success(),
+        "bench {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+#[test]
+fn the_optimizer_bench_reports_its_overhead() {
+    let r = bench(&["--optimizer", "--budget", "1500"]);
+    assert_eq!(r["budget"], 1500);
+    let told = r["runs_told"].as_u64().expect("runs told");
+    assert!((1350..=1500).contains(&told), "{r}");
+    assert!(
+        r["overhead_us_per_run"].as_f64().is_some_and(|v| v > 0.0),
+        "{r}"
+    );
+    assert!(
+        r["simulation_ms_per_run"].as_f64().is_some_and(|v| v > 0.0),
+        "{r}"
+    );
+    assert!(r["store_bytes"].as_u64().is_some_and(|v| v > 0), "{r}");
+}
+
+#[test]
+fn the_service_bench_designs_the_same_and_measures_its_capacity() {
+    let worker = tests::worker_bin();
+    let r = bench(&[
+        "--service",
+        "--service-budget",
+        "1350",
+        "--service-reps",
+        "1",
+        "--duration",
+        "10",
+        "--workers",
+        "1",
+        "--worker-bin",
+        worker.to_str().expect("UTF-8 path"),
+    ]);
+    assert_eq!(r["identical_designs"], true, "{r}");
+    assert_eq!(r["reps"], 1);
+    for key in [
+        "median_embedded_runs_per_s",
+        "median_service_runs_per_s",
+        "capacity_runs_per_s",
+    ] {
+        assert!(r[key].as_f64().is_some_and(|v| v > 0.0), "{key}: {r}");
+    }
+    assert_eq!(r["capacity_runs"], 200_000);
+}
