@@ -243,7 +243,8 @@ mod tests {
 
     #[test]
     fn automode_iterations_and_survivors() {
-        // Spec 1.8: N_iter = floor(2 + 7.055) = 9, N_min = 9.
+        // The Chocolate grammar (133 parameters): N_iter = floor(2 + log2(133)) = floor(2 + 7.055)
+        // = 9, N_min = 9.
         assert_eq!(nb_iterations(AUTOMODE_PARAMS, 0), 9);
         assert_eq!(min_survival(AUTOMODE_PARAMS, 0), 9);
         assert_eq!(nb_iterations(AUTOMODE_PARAMS, 2), 2);

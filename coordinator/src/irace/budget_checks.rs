@@ -1,6 +1,7 @@
 //! Budget checks around the races: the minimum total budget, whether a race can afford its first tests, budget accounting and the number of (instance, seed) pairs.
 
-/// Spec 1.4 rule 6: can the race afford every configuration up to the first `mu` pairs?
+/// irace's sixth check before a race (`irace_run`): can the race afford every configuration up
+/// to the first `mu` pairs?
 ///
 /// Elitist (`elitist_new_instances = Some(T_new)`): stop when
 /// `(N_j - nElites)*mu + nElites*min(T_new, mu) > B_j`. Non-elitist (`None`): stop when
@@ -83,7 +84,8 @@ mod tests {
 
     #[test]
     fn automode_minimum_budget() {
-        // Spec 1.8: elitist 10*9*(5+1+4*1+5*1) = 1350; non-elitist 10*9*(5+5) = 900.
+        // The Chocolate grammar (133 parameters): elitist 10*9*(5+1+4*1+5*1) = 1350; non-elitist
+        // 10*9*(5+5) = 900.
         assert_eq!(minimum_budget(9, 9, 5, 1, Some(1)), 1350);
         assert_eq!(minimum_budget(9, 9, 5, 1, None), 900);
         // N_iter <= 5: (3+1)*4*(5+1+3*max(1,1)) = 144.

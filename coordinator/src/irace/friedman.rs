@@ -189,7 +189,8 @@ mod tests {
         (a - b).abs() <= rel * b.abs().max(1e-300)
     }
 
-    /// The check matrix of.
+    /// A check matrix, 6 instances x 5 configurations with ties in three rows; its statistics
+    /// are asserted below.
     const SPEC_MATRIX: [[f64; 5]; 6] = [
         [10.0, 12.0, 11.0, 15.0, 14.0],
         [9.0, 13.0, 10.0, 16.0, 13.0],

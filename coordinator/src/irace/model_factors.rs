@@ -92,7 +92,8 @@ mod tests {
 
     #[test]
     fn automode_factors() {
-        // Spec 1.8: about 0.949 with N_new = 1015, about 0.966 with N_new = 100, cap ≈ 0.988.
+        // The Chocolate grammar: about 0.949 with N_new = 1015, about 0.966 with N_new = 100, cap
+        // about 0.988.
         assert!(close(sd_shrink_factor(1015, 133), 0.949, 5e-4));
         assert!(close(sd_shrink_factor(100, 133), 0.966, 5e-4));
         assert!(close(categorical_cap(133), 0.988, 5e-4));

@@ -162,7 +162,7 @@ pub(crate) mod tests {
         (a - b).abs() <= rel * b.abs().max(1e-300)
     }
 
-    /// The check pairs of.
+    /// Paired check samples whose test statistics are asserted below.
     pub(crate) const V1: [f64; 8] = [1.2, 3.4, 2.2, 5.1, 0.7, 4.4, 2.9, 3.8];
     pub(crate) const V2: [f64; 8] = [1.9, 3.1, 3.0, 6.3, 1.6, 5.9, 3.3, 4.25];
     pub(crate) const U1: [f64; 10] = [5.0, 3.0, 4.0, 6.0, 2.0, 7.0, 5.0, 4.0, 3.0, 6.0];

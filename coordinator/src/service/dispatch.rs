@@ -377,15 +377,18 @@ impl Dispatcher {
             })
             .map(|(id, _)| *id)
             .collect();
+        // Ids in ascending order, never in hash order (here and below).
         for worker in silent {
             self.drop_worker(&mut s, worker, "silent for longer than the worker timeout");
         }
-        let expired: Vec<u64> = s
+        let mut expired: Vec<u64> = s
             .tasks
             .iter()
             .filter(|(_, t)| matches!(t.lease, Some((_, deadline, _)) if deadline <= now))
             .map(|(id, _)| *id)
             .collect();
+        // Re-queued at the front: the highest id first, so the lowest ends first in the queue.
+        expired.sort_unstable_by(|a, b| b.cmp(a));
         for id in expired {
             let t = s.tasks.get_mut(&id).expect("listed");
             // The worker keeps the slot until it answers or goes: its credit stays honest.
@@ -414,7 +417,8 @@ impl Dispatcher {
     pub fn close(&self) {
         let mut s = self.lock();
         s.closed = true;
-        let batches: Vec<u64> = s.batches.keys().copied().collect();
+        let mut batches: Vec<u64> = s.batches.keys().copied().collect();
+        batches.sort_unstable();
         for b in batches {
             abort(&mut s, b, "the coordinator is shutting down");
         }
@@ -428,7 +432,7 @@ impl Dispatcher {
             .values()
             .filter(|t| t.job == job)
             .map(|t| t.batch)
-            .collect::<HashSet<_>>()
+            .collect::<std::collections::BTreeSet<_>>()
             .into_iter()
             .collect();
         for b in batches {

@@ -142,3 +142,39 @@ fn architecture_and_readme_name_what_they_must() {
         ".ci/run runs the README's test command"
     );
 }
+
+#[test]
+fn architecture_names_every_public_module_of_every_library() {
+    let root = tests::workspace_root();
+    let arch = std::fs::read_to_string(root.join("ARCHITECTURE.md")).expect("ARCHITECTURE.md");
+    let mut missing = Vec::new();
+    for lib in [
+        "sim-core/src/lib.rs",
+        "coordinator/src/lib.rs",
+        "worker/src/lib.rs",
+        "proto/src/lib.rs",
+    ] {
+        let text = std::fs::read_to_string(root.join(lib)).expect("lib.rs");
+        for line in text.lines() {
+            let Some(rest) = line.trim().strip_prefix("pub mod ") else {
+                continue;
+            };
+            let name = rest.trim_end_matches([';', '{', ' ']);
+            let named = [
+                format!("{name}.rs"),
+                format!("{name}/"),
+                format!("`{name}`"),
+                format!("{name} ("),
+            ]
+            .iter()
+            .any(|form| arch.contains(form.as_str()));
+            if !named {
+                missing.push(format!("{lib}: {name}"));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "public modules ARCHITECTURE.md does not name: {missing:?}"
+    );
+}

@@ -13,7 +13,7 @@
 //! | 24 | bias = 1 |
 //!
 //! # The RAB vector v
-//! The reference code has four versions of v (evostick-arlequin spec, section 1.3). This module
+//! The reference code has four versions of v, from 2017 to 2020. This module
 //! implements the **2020 one** (ARGoS3-NEAT from 2020-09, "as defined in techrep", also the one of
 //! the Nata repertoire trainer): v = A(1) rescaled to length `2 / (1 + e^-|A|) - 1`, where A(1) =
 //! Σ polar(1 / (1 + range_cm), bearing) over every entry of the RAB message buffer (each
