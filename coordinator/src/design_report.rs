@@ -85,14 +85,13 @@ impl DesignReport {
             budget: spec.budget,
             budget_used: result.budget_used,
             seed: spec.seed,
-            best: elites.first().map(|e| e.fsm.clone()).unwrap_or_default(),
-            best_weights: elites
-                .first()
-                .and_then(|e| (!e.weights.is_empty()).then(|| e.weights.clone())),
-            best_race_mean: elites.first().map(|e| e.race_mean),
-            best_race_runs: elites.first().map_or(0, |e| e.race_runs),
+            best: String::new(),
+            best_weights: None,
+            best_race_mean: None,
+            best_race_runs: 0,
             elites,
         }
+        .with_best()
     }
 
     /// The report of a job of the service, from its wire description and result.
@@ -130,14 +129,24 @@ impl DesignReport {
             budget,
             budget_used: result.budget_used,
             seed: spec.seed,
-            best: elites.first().map(|e| e.fsm.clone()).unwrap_or_default(),
-            best_weights: elites
-                .first()
-                .and_then(|e| (!e.weights.is_empty()).then(|| e.weights.clone())),
-            best_race_mean: elites.first().map(|e| e.race_mean),
-            best_race_runs: elites.first().map_or(0, |e| e.race_runs),
+            best: String::new(),
+            best_weights: None,
+            best_race_mean: None,
+            best_race_runs: 0,
             elites,
         }
+        .with_best()
+    }
+
+    /// The `best_*` fields, from the first elite.
+    fn with_best(mut self) -> DesignReport {
+        if let Some(e) = self.elites.first() {
+            self.best = e.fsm.clone();
+            self.best_weights = (!e.weights.is_empty()).then(|| e.weights.clone());
+            self.best_race_mean = Some(e.race_mean);
+            self.best_race_runs = e.race_runs;
+        }
+        self
     }
 
     /// The first line of the text: method, mission, runs and seed, then `tail` (what each
