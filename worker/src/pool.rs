@@ -84,14 +84,21 @@ pub fn error_result(id: u64, message: String) -> TaskResult {
     }
 }
 
-/// The trivial evaluation of a key (benchmark mode): a deterministic pseudo-score in [0, 1)
-/// from the FNV-1a hash of the key's protobuf encoding mixed by `mix64`, the mission's ticks
-/// and the current model version. No simulation runs.
+/// The trivial evaluation of a key (benchmark mode): a deterministic pseudo-score from the FNV-1a
+/// hash of the key's protobuf encoding mixed by `mix64`, mapped to a score the key's mission
+/// admits (`ScoreRule::pseudo_score`), the mission's ticks and the current model version. No
+/// simulation runs.
 pub fn trivial_evaluation(key: &v1::EvalKey) -> v1::Evaluation {
     let bytes = prost::Message::encode_to_vec(key);
     let hash = sim_core::rng::mix64(fnv1a(&bytes));
+    let u = (hash >> 11) as f64 / (1u64 << 53) as f64;
+    let score = key
+        .mission
+        .as_ref()
+        .and_then(|m| proto::convert::mission_from_wire(m).ok())
+        .map_or(u, |m| sim_core::missions::ScoreRule::of(&m).pseudo_score(u));
     v1::Evaluation {
-        score: (hash >> 11) as f64 / (1u64 << 53) as f64,
+        score,
         ticks: key.mission.as_ref().map_or(0, |m| m.ticks),
         model_version: sim_core::MODEL_VERSION,
         non_finite_commands: 0,

@@ -1,5 +1,6 @@
 //! A trivial evaluator for measuring the design loop's own overhead: it returns at once a
-//! deterministic pseudo-score (a hash of the key's canonical text, in [0, 1)) instead of
+//! deterministic pseudo-score (a hash of the key's canonical text, mapped to a score the mission
+//! admits: `ScoreRule::pseudo_score`) instead of
 //! simulating, so everything left in the run time is optimizer, engine and store.
 
 use super::{Evaluator, EvaluatorError, ResultSender};
@@ -10,7 +11,8 @@ use sim_core::{EvalKey, Evaluation, MODEL_VERSION};
 #[derive(Debug, Clone, Copy, Default)]
 pub struct TrivialEvaluator;
 
-/// The pseudo-score of `key`: FNV-1a of its canonical text mapped to [0, 1).
+/// The pseudo-score of `key`: FNV-1a of its canonical text mapped to [0, 1), then to a score of
+/// the key's mission.
 pub fn pseudo_score(key: &EvalKey) -> f64 {
     let text = StoredKey::new(key)
         .map(|k| k.as_str().to_owned())
@@ -19,7 +21,8 @@ pub fn pseudo_score(key: &EvalKey) -> f64 {
     for b in text.bytes() {
         h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
     }
-    (sim_core::rng::mix64(h) >> 11) as f64 / (1u64 << 53) as f64
+    let u = (sim_core::rng::mix64(h) >> 11) as f64 / (1u64 << 53) as f64;
+    sim_core::missions::ScoreRule::of(&key.mission).pseudo_score(u)
 }
 
 impl Evaluator for TrivialEvaluator {

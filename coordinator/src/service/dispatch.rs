@@ -1,5 +1,5 @@
 //! The dispatcher: queues of tasks per job, connected workers with their credit, leases, fair
-//! sharing, and the remote evaluator that the job engine drives.
+//! sharing, and the checks of workers' results.
 //!
 //! A task is one evaluation key of one engine batch. It is queued for its job, assigned to a
 //! worker that has a free slot (jobs take turns, one task each, so concurrent jobs share the
@@ -7,15 +7,24 @@
 //! more tasks in flight than its slots. When a worker's stream ends, when it has been silent
 //! for [`DispatchConfig::worker_timeout`] or when a task's lease expires, its tasks go back to
 //! the front of their queue. A late or duplicate result is dropped: evaluations are pure, so the
-//! first result is as good as any. Results are checked at this boundary: a result for a task
-//! the worker does not hold is ignored, and a non-finite score or a worker's error sends the task
-//! to another attempt (the job fails after [`DispatchConfig::max_attempts`]).
+//! first result is as good as any.
+//!
+//! A result is checked against its key ([`super::faults::check_result`]). A refused one is the
+//! worker's fault, never the job's: the task goes to a worker that has not refused it; when no
+//! such worker is connected, or when two workers have refused it, the coordinator evaluates the
+//! key itself (it links sim-core) and that evaluation settles it: its result is used (it is the
+//! one any honest worker gives), or, if the key cannot be evaluated here either, the job fails
+//! with a message that says where it failed. A worker with [`DispatchConfig::max_faults`] faults
+//! is quarantined: dropped with the reason, and its name refused for
+//! [`DispatchConfig::quarantine_for`].
 
-use crate::evaluator::{Evaluator, EvaluatorError, ResultSender};
+pub use super::remote::RemoteEvaluator;
+
+use super::faults::{Quarantine, check_result};
+use crate::evaluator::{EvaluatorError, ResultSender};
 use proto::v1;
 use sim_core::{EvalError, EvalKey};
 use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
-use std::future::Future;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 use tokio::sync::{mpsc, oneshot};
@@ -34,8 +43,10 @@ pub struct DispatchConfig {
     pub lease_factor: u32,
     /// A worker that sent nothing (results or heartbeats) for this long is dropped.
     pub worker_timeout: Duration,
-    /// Attempts of a task whose results are refused before its job fails.
-    pub max_attempts: u32,
+    /// Refused results after which a worker is quarantined.
+    pub max_faults: u32,
+    /// How long a quarantined worker's name is refused.
+    pub quarantine_for: Duration,
     /// Largest number of tasks in one message.
     pub max_batch: usize,
 }
@@ -46,7 +57,8 @@ impl Default for DispatchConfig {
             min_lease: Duration::from_secs(10),
             lease_factor: 10,
             worker_timeout: Duration::from_secs(10),
-            max_attempts: 3,
+            max_faults: 3,
+            quarantine_for: Duration::from_secs(600),
             max_batch: 256,
         }
     }
@@ -61,6 +73,12 @@ pub struct DispatchStats {
     pub completed: u64,
     /// Tasks put back in a queue (worker lost, lease expired, result refused).
     pub requeued: u64,
+    /// Results refused as a worker's fault.
+    pub faults: u64,
+    /// Workers quarantined.
+    pub quarantined: u64,
+    /// Keys the coordinator evaluated itself to settle a refused result.
+    pub confirmed_locally: u64,
     /// Results dropped as late, duplicate or not assigned to the sender.
     pub ignored: u64,
     /// Workers connected now.
@@ -74,7 +92,10 @@ struct TaskEntry {
     batch: u64,
     index: usize,
     key: v1::EvalKey,
-    attempts: u32,
+    /// The key as sim-core evaluates it (for checks and local confirmation).
+    sim_key: EvalKey,
+    /// The workers whose results for it were refused.
+    refused_by: Vec<u64>,
     /// The worker holding the current lease, and when it expires.
     lease: Option<(u64, Instant, Instant)>,
 }
@@ -93,6 +114,7 @@ struct WorkerEntry {
     last_seen: Instant,
     gone: CancellationToken,
     name: String,
+    faults: u32,
 }
 
 #[derive(Default)]
@@ -109,6 +131,9 @@ struct State {
     durations: VecDeque<f64>,
     stats: DispatchStats,
     closed: bool,
+    quarantine: Quarantine,
+    /// Why the dispatcher dropped a worker, until its stream handler asks.
+    drop_reasons: HashMap<u64, String>,
 }
 
 /// Shared dispatcher of one coordinator.
@@ -151,14 +176,18 @@ impl Dispatcher {
     }
 
     /// Adds a connected worker; returns its id and a token cancelled when the dispatcher
-    /// drops it (silence), so that its stream handler ends the stream.
+    /// drops it (silence, quarantine: [`Dispatcher::drop_reason`] says why), so that its stream
+    /// handler ends the stream. A quarantined name is refused with the reason.
     pub fn add_worker(
         &self,
         slots: usize,
         name: String,
         tx: WorkerSender,
-    ) -> (u64, CancellationToken) {
+    ) -> Result<(u64, CancellationToken), String> {
         let mut s = self.lock();
+        if let Some(why) = s.quarantine.refuses(&name, Instant::now()) {
+            return Err(why);
+        }
         s.next_worker += 1;
         let id = s.next_worker;
         let gone = CancellationToken::new();
@@ -171,11 +200,17 @@ impl Dispatcher {
                 last_seen: Instant::now(),
                 gone: gone.clone(),
                 name,
+                faults: 0,
             },
         );
         tracing::info!(worker = id, slots, "worker connected");
         self.pump(&mut s);
-        (id, gone)
+        Ok((id, gone))
+    }
+
+    /// Why the dispatcher dropped `worker` (silence, quarantine), once.
+    pub fn drop_reason(&self, worker: u64) -> Option<String> {
+        self.lock().drop_reasons.remove(&worker)
     }
 
     /// Removes a worker (its stream ended); its tasks go back to their queues.
@@ -189,6 +224,9 @@ impl Dispatcher {
         let Some(w) = s.workers.remove(&worker) else {
             return;
         };
+        if !w.gone.is_cancelled() && why != "its stream ended" {
+            s.drop_reasons.insert(worker, why.to_owned());
+        }
         w.gone.cancel();
         let mut requeued = 0;
         for task in w.holding {
@@ -213,7 +251,7 @@ impl Dispatcher {
     }
 
     /// Records results sent by `worker`.
-    pub fn complete(&self, worker: u64, results: Vec<v1::TaskResult>) {
+    pub fn complete(self: &Arc<Self>, worker: u64, results: Vec<v1::TaskResult>) {
         let mut s = self.lock();
         let now = Instant::now();
         match s.workers.get_mut(&worker) {
@@ -229,7 +267,7 @@ impl Dispatcher {
         self.pump(&mut s);
     }
 
-    fn complete_one(&self, s: &mut State, worker: u64, r: v1::TaskResult, now: Instant) {
+    fn complete_one(self: &Arc<Self>, s: &mut State, worker: u64, r: v1::TaskResult, now: Instant) {
         let held = s
             .workers
             .get_mut(&worker)
@@ -247,36 +285,17 @@ impl Dispatcher {
             s.stats.ignored += 1; // already done (a duplicate after a re-dispatch)
             return;
         };
-        let outcome = match r.outcome {
-            Some(v1::task_result::Outcome::Evaluation(e)) => {
-                proto::convert::evaluation_from_wire(&e)
-            }
-            Some(v1::task_result::Outcome::Error(e)) => Err(format!("the worker failed: {e}")),
-            None => Err("the result has no outcome".to_owned()),
-        };
-        let evaluation = match outcome {
-            Ok(e) => Ok(e),
+        if !matches!(task.lease, Some((holder, ..)) if holder == worker) {
+            s.stats.ignored += 1; // the task moved on to another worker meanwhile
+            return;
+        }
+        let evaluation = match check_result(&task.sim_key.mission, r.outcome) {
+            Ok(e) => e,
             Err(why) => {
-                task.attempts += 1;
-                tracing::warn!(
-                    worker,
-                    task = r.id,
-                    attempts = task.attempts,
-                    "result refused: {why}"
-                );
-                if task.attempts < self.config.max_attempts {
-                    if matches!(task.lease, Some((holder, ..)) if holder == worker) {
-                        task.lease = None;
-                        let job = task.job;
-                        s.queues.entry(job).or_default().push_front(r.id);
-                        s.stats.requeued += 1;
-                    }
-                    return;
-                }
-                Err(EvalError::Control(format!(
-                    "{} attempts on workers failed; last: {why}",
-                    task.attempts
-                )))
+                task.lease = None;
+                task.refused_by.push(worker);
+                self.refused(s, worker, r.id, why);
+                return;
             }
         };
         if let Some((_, _, since)) = task.lease {
@@ -288,7 +307,59 @@ impl Dispatcher {
         }
         let task = s.tasks.remove(&r.id).expect("present");
         s.stats.completed += 1;
-        self.deliver(s, task, evaluation);
+        self.deliver(s, task, Ok(evaluation));
+    }
+
+    /// A refused result of `worker` for task `id`: the worker's fault; the task goes to another
+    /// worker, or is settled by a local evaluation.
+    fn refused(self: &Arc<Self>, s: &mut State, worker: u64, id: u64, why: String) {
+        s.stats.faults += 1;
+        tracing::warn!(worker, task = id, "result refused (a worker fault): {why}");
+        if let Some(w) = s.workers.get_mut(&worker) {
+            w.faults += 1;
+            if w.faults >= self.config.max_faults {
+                let name = w.name.clone();
+                let reason = format!(
+                    "quarantined after {} refused results; the last: {why}",
+                    w.faults
+                );
+                s.quarantine.add(
+                    &name,
+                    Instant::now() + self.config.quarantine_for,
+                    why.clone(),
+                );
+                s.stats.quarantined += 1;
+                self.drop_worker(s, worker, &reason);
+            }
+        }
+        let task = s.tasks.get(&id).expect("present");
+        let other = s.workers.keys().any(|w| !task.refused_by.contains(w));
+        if task.refused_by.len() < 2 && other {
+            let job = task.job;
+            s.queues.entry(job).or_default().push_front(id);
+            s.stats.requeued += 1;
+            return;
+        }
+        // Settled here: the key is evaluated by the coordinator itself.
+        s.stats.confirmed_locally += 1;
+        let key = task.sim_key.clone();
+        let refusals = task.refused_by.len();
+        let dispatcher = Arc::clone(self);
+        tokio::task::spawn_blocking(move || {
+            let outcome = sim_core::evaluate(&key);
+            let mut s = dispatcher.lock();
+            let Some(task) = s.tasks.remove(&id) else {
+                return; // its batch was aborted meanwhile
+            };
+            let evaluation = outcome.map_err(|e| {
+                EvalError::Control(format!(
+                    "the key fails on {refusals} worker(s) and on the coordinator: {e}"
+                ))
+            });
+            s.stats.completed += 1;
+            dispatcher.deliver(&mut s, task, evaluation);
+            dispatcher.pump(&mut s);
+        });
     }
 
     fn deliver(
@@ -340,7 +411,9 @@ impl Dispatcher {
                 };
                 let mut tasks = Vec::new();
                 while tasks.len() < free.min(self.config.max_batch) {
-                    let Some(id) = next_task(s) else { break };
+                    let Some(id) = next_task_for(s, worker) else {
+                        break;
+                    };
                     let t = s.tasks.get_mut(&id).expect("queued tasks exist");
                     t.lease = Some((worker, now + lease, now));
                     tasks.push(v1::Task {
@@ -441,7 +514,7 @@ impl Dispatcher {
     }
 
     /// Queues a batch of job `job`; the receiver completes when every key has a result.
-    fn submit(
+    pub(super) fn submit(
         &self,
         job: u64,
         keys: Vec<EvalKey>,
@@ -473,7 +546,8 @@ impl Dispatcher {
                     batch,
                     index,
                     key: proto::convert::key_to_wire(key),
-                    attempts: 0,
+                    sim_key: key.clone(),
+                    refused_by: Vec::new(),
                     lease: None,
                 },
             );
@@ -493,22 +567,35 @@ impl Dispatcher {
     }
 }
 
-/// The next task in round-robin order over the jobs with queued tasks.
-fn next_task(s: &mut State) -> Option<u64> {
+/// The next task for `worker` in round-robin order over the jobs with queued tasks: the first
+/// of the next job's queue that `worker` has not refused.
+fn next_task_for(s: &mut State, worker: u64) -> Option<u64> {
     let after = s.last_job;
-    let job = s
+    let jobs: Vec<u64> = s
         .queues
         .range(after + 1..)
         .chain(s.queues.range(..=after))
-        .find(|(_, q)| !q.is_empty())
-        .map(|(job, _)| *job)?;
-    s.last_job = job;
-    let q = s.queues.get_mut(&job).expect("found");
-    let id = q.pop_front();
-    if q.is_empty() {
-        s.queues.remove(&job);
+        .filter(|(_, q)| !q.is_empty())
+        .map(|(job, _)| *job)
+        .collect();
+    for job in jobs {
+        let q = &s.queues[&job];
+        let Some(pos) = q.iter().position(|id| {
+            s.tasks
+                .get(id)
+                .is_none_or(|t| !t.refused_by.contains(&worker))
+        }) else {
+            continue;
+        };
+        s.last_job = job;
+        let q = s.queues.get_mut(&job).expect("found");
+        let id = q.remove(pos);
+        if q.is_empty() {
+            s.queues.remove(&job);
+        }
+        return id;
     }
-    id
+    None
 }
 
 /// Ends batch `b` with an error and forgets its tasks (results still in flight are ignored).
@@ -526,33 +613,5 @@ fn abort(s: &mut State, b: u64, why: &str) {
     s.queues.retain(|_, q| !q.is_empty());
     if let Some(done) = batch.done.take() {
         let _ = done.send(Err(EvaluatorError(why.to_owned())));
-    }
-}
-
-/// The evaluator of one job of the service: its batches go to the workers.
-#[derive(Debug, Clone)]
-pub struct RemoteEvaluator {
-    dispatcher: Arc<Dispatcher>,
-    job: u64,
-}
-
-impl RemoteEvaluator {
-    /// The evaluator of job `job`.
-    pub fn new(dispatcher: Arc<Dispatcher>, job: u64) -> RemoteEvaluator {
-        RemoteEvaluator { dispatcher, job }
-    }
-}
-
-impl Evaluator for RemoteEvaluator {
-    fn evaluate(
-        &self,
-        keys: Vec<EvalKey>,
-        results: ResultSender,
-    ) -> impl Future<Output = Result<(), EvaluatorError>> + Send {
-        let done = self.dispatcher.submit(self.job, keys, results);
-        async move {
-            done.await
-                .unwrap_or_else(|_| Err(EvaluatorError("the dispatcher stopped".to_owned())))
-        }
     }
 }

@@ -13,8 +13,10 @@
 
 pub mod auth;
 pub mod dispatch;
+pub mod faults;
 pub mod jobs;
 pub mod manager;
+pub mod remote;
 pub mod spec;
 pub mod work;
 

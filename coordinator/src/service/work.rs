@@ -118,9 +118,13 @@ impl Work for WorkService {
         };
         // The welcome must precede any task batch: send it before the worker can get tasks.
         let (welcome_tx, welcome_rx) = mpsc::unbounded_channel();
-        let (worker, gone) =
-            self.dispatcher
-                .add_worker(hello.slots as usize, hello.name.clone(), tx.clone());
+        let (worker, gone) = self
+            .dispatcher
+            .add_worker(hello.slots as usize, hello.name.clone(), tx.clone())
+            .map_err(|why| {
+                tracing::warn!(name = %hello.name, "worker refused: {why}");
+                Status::permission_denied(why)
+            })?;
         let _ = welcome_tx.send(Ok(welcome(worker)));
         drop(welcome_tx);
         let dispatcher = Arc::clone(&self.dispatcher);
@@ -131,7 +135,16 @@ impl Work for WorkService {
             let why = loop {
                 tokio::select! {
                     _ = shutdown.cancelled() => break "the coordinator is shutting down".to_owned(),
-                    _ = gone.cancelled() => break "dropped by the dispatcher".to_owned(),
+                    _ = gone.cancelled() => {
+                        // Say why on the stream: silence, or a quarantine.
+                        let why = dispatcher
+                            .drop_reason(worker)
+                            .unwrap_or_else(|| "dropped by the dispatcher".to_owned());
+                        let _ = tx.send(Err(Status::unavailable(format!(
+                            "the coordinator ends this session: {why}"
+                        ))));
+                        break why;
+                    }
                     _ = heartbeat.tick() => {
                         let busy = dispatcher.stats().queued;
                         let beat = v1::CoordinatorMessage {

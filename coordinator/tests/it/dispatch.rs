@@ -1,6 +1,7 @@
 //! The dispatcher with fake workers (channels instead of streams): credit is never exceeded,
 //! concurrent jobs take turns, lost workers and expired leases re-queue their runs, late,
-//! duplicate and foreign results are ignored, and refused results go to another attempt.
+//! duplicate and foreign results are ignored, a refused result goes to another worker or is
+//! settled by the coordinator's own evaluation, and a liar is quarantined.
 //! Every test runs on tokio's paused clock: leases, timeouts and heartbeats expire in virtual
 //! time, exactly when the test says, on a fast machine or a slow one.
 
@@ -41,12 +42,19 @@ fn received(inbox: &mut Inbox) -> Vec<v1::Task> {
     tasks
 }
 
+/// A result of `task` with `score`, of the key's length and this model (what an honest worker
+/// sends, whatever the score).
 fn ok(task: &v1::Task, score: f64) -> v1::TaskResult {
+    let ticks = task
+        .key
+        .as_ref()
+        .and_then(|k| k.mission.as_ref())
+        .map_or(0, |m| m.ticks);
     v1::TaskResult {
         id: task.id,
         outcome: Some(v1::task_result::Outcome::Evaluation(v1::Evaluation {
             score,
-            ticks: 1,
+            ticks,
             model_version: MODEL_VERSION,
             non_finite_commands: 0,
         })),
@@ -84,7 +92,7 @@ async fn credit_is_never_exceeded_and_jobs_take_turns() {
     let (r2, b2) = start(&dispatcher, 2, keys(10, 100));
     settle().await;
     let (tx, mut inbox) = mpsc::unbounded_channel();
-    let (worker, _gone) = dispatcher.add_worker(4, "w".into(), tx);
+    let (worker, _gone) = dispatcher.add_worker(4, "w".into(), tx).unwrap();
     let mut seen = Vec::new();
     loop {
         let tasks = received(&mut inbox);
@@ -115,11 +123,11 @@ async fn a_lost_worker_requeues_and_late_duplicate_and_foreign_results_are_ignor
     let (mut results, batch) = start(&dispatcher, 1, keys(2, 0));
     settle().await;
     let (tx_a, mut inbox_a) = mpsc::unbounded_channel();
-    let (a, _) = dispatcher.add_worker(2, "a".into(), tx_a);
+    let (a, _) = dispatcher.add_worker(2, "a".into(), tx_a).unwrap();
     let tasks_a = received(&mut inbox_a);
     assert_eq!(tasks_a.len(), 2);
     let (tx_b, mut inbox_b) = mpsc::unbounded_channel();
-    let (b, _) = dispatcher.add_worker(2, "b".into(), tx_b);
+    let (b, _) = dispatcher.add_worker(2, "b".into(), tx_b).unwrap();
     assert!(received(&mut inbox_b).is_empty(), "nothing left to send");
     // A result from a worker that does not hold the task is ignored.
     dispatcher.complete(b, vec![ok(&tasks_a[0], 9.0)]);
@@ -150,10 +158,10 @@ async fn expired_leases_and_silent_workers_move_runs_on() {
     let (_results, batch) = start(&dispatcher, 1, keys(1, 0));
     settle().await;
     let (tx_a, mut inbox_a) = mpsc::unbounded_channel();
-    let (_a, gone_a) = dispatcher.add_worker(1, "slow".into(), tx_a);
+    let (_a, gone_a) = dispatcher.add_worker(1, "slow".into(), tx_a).unwrap();
     assert_eq!(received(&mut inbox_a).len(), 1);
     let (tx_b, mut inbox_b) = mpsc::unbounded_channel();
-    let (b, _) = dispatcher.add_worker(1, "fast".into(), tx_b);
+    let (b, _) = dispatcher.add_worker(1, "fast".into(), tx_b).unwrap();
     tokio::time::sleep(Duration::from_millis(80)).await;
     dispatcher.check_leases();
     let again = received(&mut inbox_b);
@@ -169,21 +177,108 @@ async fn expired_leases_and_silent_workers_move_runs_on() {
 }
 
 #[tokio::test(start_paused = true)]
-async fn refused_results_are_retried_then_fail_the_task() {
+async fn a_refused_result_moves_the_task_to_another_worker() {
     let dispatcher = Dispatcher::new(DispatchConfig::default());
     let (mut results, batch) = start(&dispatcher, 1, keys(1, 0));
     settle().await;
-    let (tx, mut inbox) = mpsc::unbounded_channel();
-    let (w, _) = dispatcher.add_worker(1, "bad".into(), tx);
-    for attempt in 0..3 {
-        let tasks = received(&mut inbox);
-        assert_eq!(tasks.len(), 1, "attempt {attempt}");
-        dispatcher.complete(w, vec![ok(&tasks[0], f64::NAN)]);
-    }
+    let (tx_bad, mut inbox_bad) = mpsc::unbounded_channel();
+    let (bad, _) = dispatcher.add_worker(1, "bad".into(), tx_bad).unwrap();
+    let (tx_good, mut inbox_good) = mpsc::unbounded_channel();
+    let (good, _) = dispatcher.add_worker(1, "good".into(), tx_good).unwrap();
+    let tasks = received(&mut inbox_bad);
+    assert_eq!(tasks.len(), 1);
+    // 7.5 on AGGREGATION-XOR (at most 1): the worker's fault; the task goes to the other one.
+    dispatcher.complete(bad, vec![ok(&tasks[0], 7.5)]);
+    let again = received(&mut inbox_good);
+    assert_eq!(again.len(), 1, "the refused task moved to the other worker");
+    assert!(
+        received(&mut inbox_bad).is_empty(),
+        "never back to the worker that refused it"
+    );
+    dispatcher.complete(good, vec![ok(&again[0], 0.35)]);
     assert!(batch.await.expect("joined").is_ok());
     let (_, outcome) = results.recv().await.expect("one result");
-    let message = outcome.expect_err("refused three times").to_string();
-    assert!(message.contains("not finite"), "{message}");
+    assert_eq!(outcome.expect("an evaluation").score, 0.35);
+    let stats = dispatcher.stats();
+    assert_eq!((stats.faults, stats.confirmed_locally), (1, 0), "{stats:?}");
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_lone_liar_is_settled_by_a_local_evaluation_and_quarantined() {
+    let config = DispatchConfig {
+        max_faults: 2,
+        ..DispatchConfig::default()
+    };
+    let dispatcher = Dispatcher::new(config);
+    let mut short = keys(2, 40);
+    for k in &mut short {
+        k.mission.ticks = 20;
+        k.mission.robots = 4;
+    }
+    let expected: Vec<f64> = short
+        .iter()
+        .map(|k| sim_core::evaluate(k).unwrap().score)
+        .collect();
+    let (mut results, batch) = start(&dispatcher, 1, short);
+    settle().await;
+    let (tx, mut inbox) = mpsc::unbounded_channel();
+    let (liar, gone) = dispatcher.add_worker(2, "liar".into(), tx).unwrap();
+    let tasks = received(&mut inbox);
+    assert_eq!(tasks.len(), 2);
+    // Wrong ticks, then a model version from elsewhere: no other worker, so the coordinator
+    // evaluates both keys itself, and the liar is quarantined after its second fault.
+    let mut wrong_ticks = ok(&tasks[0], 0.25);
+    if let Some(v1::task_result::Outcome::Evaluation(e)) = &mut wrong_ticks.outcome {
+        e.ticks = 1;
+    }
+    let mut wrong_model = ok(&tasks[1], 0.25);
+    if let Some(v1::task_result::Outcome::Evaluation(e)) = &mut wrong_model.outcome {
+        e.model_version += 1;
+    }
+    dispatcher.complete(liar, vec![wrong_ticks, wrong_model]);
+    assert!(batch.await.expect("joined").is_ok());
+    let mut scores = vec![f64::NAN; 2];
+    while let Some((i, e)) = results.recv().await {
+        scores[i] = e.expect("settled locally").score;
+    }
+    assert_eq!(scores, expected, "the coordinator's own evaluations");
+    assert!(gone.is_cancelled(), "the liar is dropped");
+    let why = dispatcher.drop_reason(liar).expect("a reason");
+    assert!(why.contains("quarantined after 2 refused results"), "{why}");
+    let (tx, _inbox) = mpsc::unbounded_channel();
+    let refused = dispatcher.add_worker(1, "liar".into(), tx).unwrap_err();
+    assert!(refused.contains("quarantined"), "{refused}");
+    let stats = dispatcher.stats();
+    assert_eq!(
+        (stats.faults, stats.quarantined, stats.confirmed_locally),
+        (2, 1, 2)
+    );
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_key_that_fails_everywhere_fails_with_a_message_that_says_so() {
+    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let mut broken = keys(1, 0);
+    broken[0].mission.robots = 0; // no evaluation is possible
+    let (mut results, batch) = start(&dispatcher, 1, broken);
+    settle().await;
+    let (tx, mut inbox) = mpsc::unbounded_channel();
+    let (w, _) = dispatcher.add_worker(1, "honest".into(), tx).unwrap();
+    let tasks = received(&mut inbox);
+    let error = v1::TaskResult {
+        id: tasks[0].id,
+        outcome: Some(v1::task_result::Outcome::Error(
+            "invalid mission options".into(),
+        )),
+    };
+    dispatcher.complete(w, vec![error]);
+    assert!(batch.await.expect("joined").is_ok());
+    let (_, outcome) = results.recv().await.expect("one result");
+    let message = outcome.expect_err("fails here too").to_string();
+    assert!(
+        message.contains("fails on 1 worker(s) and on the coordinator"),
+        "{message}"
+    );
 }
 
 #[tokio::test(start_paused = true)]

@@ -14,6 +14,7 @@ mod exploration;
 mod foraging;
 mod phototaxis;
 mod repulsion;
+pub mod score_rule;
 mod stop;
 
 pub use aggregation_xor::AggregationXor;
@@ -23,6 +24,7 @@ pub use exploration::{Exploration, GRID_CELLS};
 pub use foraging::Foraging;
 pub use phototaxis::Phototaxis;
 pub use repulsion::{Repulsion, summed_nearest_distances};
+pub use score_rule::{Direction, Granularity, ScoreRule};
 pub use stop::Stop;
 
 use crate::arena::{Arena, Light};

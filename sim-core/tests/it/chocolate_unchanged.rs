@@ -4,6 +4,8 @@
 //! `chocolate_scores.txt`, which were written by model version 1 (before the gray-ground tables of
 //! model version 2). Regenerate the file only for a change that is meant to change Chocolate:
 //! `ARLEQUIN_RECORD_CHOCOLATE=sim-core/tests/it/chocolate_scores.txt cargo test -p sim-core --test it chocolate`.
+//! Also: every score of these runs is one its mission's `ScoreRule` admits (the rule workers'
+//! results are checked against).
 
 use sim_core::controllers::pfsm::parse_config;
 use sim_core::missions::MISSIONS;
@@ -61,5 +63,41 @@ fn chocolate_scores_are_those_of_model_version_1() {
     assert_eq!(actual.len(), expected.len());
     for (a, e) in actual.iter().zip(&expected) {
         assert_eq!(a, e, "a Chocolate evaluation changed");
+    }
+}
+
+#[test]
+fn every_score_of_these_runs_is_admitted_by_its_mission_rule() {
+    // The rule that a coordinator checks workers' results against must never refuse a real
+    // evaluation: every key above, plus a network on every mission, under both models.
+    use sim_core::controllers::neural::Network;
+    use sim_core::missions::ScoreRule;
+    let network = Network::new(std::array::from_fn(|i| ((i * 7) % 11) as f64 - 5.0)).unwrap();
+    for info in MISSIONS {
+        for control in FSMS
+            .iter()
+            .map(|f| ControlSoftware::Fsm(parse_config(f).unwrap()))
+            .chain([ControlSoftware::Network(network.clone())])
+        {
+            for model in [ModelParams::DESIGN, ModelParams::PSEUDO_REALITY] {
+                let key = EvalKey {
+                    control: control.clone(),
+                    mission: MissionSpec {
+                        ticks: 200,
+                        robots: 12,
+                        ..MissionSpec::new(info.id)
+                    },
+                    model,
+                    seed: 77,
+                };
+                let score = evaluate(&key).expect("valid key").score;
+                let rule = ScoreRule::of(&key.mission);
+                assert!(
+                    rule.admits(score).is_ok(),
+                    "{}: {score}: {rule:?}",
+                    info.name
+                );
+            }
+        }
     }
 }

@@ -99,7 +99,10 @@ async fn trivial_results_come_back_batched() {
         for r in &results {
             match r.outcome.as_ref().unwrap() {
                 Outcome::Evaluation(e) => {
-                    assert!((0.0..1.0).contains(&e.score));
+                    // A score the key's mission can produce, so that it passes the coordinator's
+                    // checks.
+                    let rule = sim_core::missions::ScoreRule::of(&small_key(1).mission);
+                    assert!(rule.admits(e.score).is_ok(), "{}", e.score);
                     assert_eq!(e.ticks, 50);
                     assert_eq!(e.model_version, sim_core::MODEL_VERSION);
                 }
