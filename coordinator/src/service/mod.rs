@@ -18,6 +18,7 @@ pub mod jobs;
 pub mod manager;
 pub mod remote;
 pub mod spec;
+pub mod wire_check;
 pub mod work;
 
 use crate::store::Store;

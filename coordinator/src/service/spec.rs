@@ -16,6 +16,7 @@ use sim_core::params::TICKS_PER_SECOND;
 use tonic::Status;
 
 use super::manager::Snapshot;
+use super::wire_check;
 
 /// Limits on what one job may ask for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,16 +47,11 @@ impl Default for Limits {
 /// limit.
 pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result<JobSpec, Status> {
     let spec = spec.ok_or_else(|| Status::invalid_argument("spec is missing"))?;
-    let bad = |field: &str, why: String| Status::invalid_argument(format!("spec.{field}: {why}"));
+    let bad = |field: &str, why: String| wire_check::bad(field, &why);
     let method = Method::from_name(&spec.method).map_err(|e| bad("method", e))?;
+    wire_check::refuse_unused(method, spec)?;
     if method == Method::Modules {
         return module_spec_from_wire(spec, limits);
-    }
-    if spec.designs != 0 || spec.reevaluations != 0 {
-        return Err(bad(
-            "designs",
-            "designs and reevaluations are for method modules only".into(),
-        ));
     }
     let id = MissionId::from_name(&spec.mission).map_err(|e| bad("mission", e))?;
     let (robots, ticks) = robots_and_ticks(spec, id, limits)?;
@@ -127,12 +123,14 @@ fn robots_and_ticks(
     let ticks = duration_s * f64::from(TICKS_PER_SECOND);
     if !ticks.is_finite() || ticks < 1.0 || (ticks - ticks.round()).abs() > 1e-6 {
         return Err(Status::invalid_argument(format!(
-            "spec.duration_s: {duration_s} is not a positive multiple of the 0.1 s control step"
+            "spec.duration_s: {} is not a positive multiple of the 0.1 s control step",
+            wire_check::num(duration_s)
         )));
     }
     if duration_s > limits.max_duration_s {
         return Err(Status::resource_exhausted(format!(
-            "spec.duration_s = {duration_s}: this coordinator allows at most {} s",
+            "spec.duration_s = {}: this coordinator allows at most {} s",
+            wire_check::num(duration_s),
             limits.max_duration_s
         )));
     }
@@ -141,17 +139,16 @@ fn robots_and_ticks(
 
 /// A module generation's spec: the training missions' robots and duration, the plan.
 fn module_spec_from_wire(spec: &v1::JobSpec, limits: &Limits) -> Result<JobSpec, Status> {
-    let bad = |field: &str, why: String| Status::invalid_argument(format!("spec.{field}: {why}"));
-    if !spec.mission.is_empty() {
+    let bad = |field: &str, why: String| wire_check::bad(field, &why);
+    let generation = crate::study::config::evostick_generation();
+    if !spec.budget.is_multiple_of(generation) {
         return Err(bad(
-            "mission",
-            "method modules trains each behaviour on its own mission; leave it empty".into(),
-        ));
-    }
-    if !spec.modules.is_empty() || spec.non_elitist || !spec.test.is_empty() {
-        return Err(bad(
-            "method",
-            "modules takes no modules, non_elitist or test".into(),
+            "budget",
+            format!(
+                "{}: the budget of each EvoStick design must be a multiple of {generation} \
+                 (one generation of 100 individuals x 10 runs)",
+                spec.budget
+            ),
         ));
     }
     let (robots, ticks) = robots_and_ticks(spec, MissionId::Exploration, limits)?;
