@@ -200,12 +200,19 @@ impl JobManager {
             if let Err(e) = manager.store.flush_async().await {
                 tracing::warn!(job = id, "cannot flush the store: {e}");
             }
-            // Publish the final state, then forget the job.
+            // Publish the final state (the stored job and its last progress, as Get and Result
+            // read them), then forget the job.
             let live = manager.live().remove(&id);
             if let Some(live) = live
                 && let Ok(Some(job)) = manager.store.job(id)
             {
-                live.updates.send_modify(|s| s.job = job);
+                let progress = manager.store.progress(id).ok().flatten();
+                live.updates.send_modify(|s| {
+                    s.job = job;
+                    if let Some(p) = progress {
+                        s.progress = p;
+                    }
+                });
             }
         });
     }

@@ -82,12 +82,27 @@ fn a_design_across_three_workers_equals_the_embedded_design() {
         .map(|_| Worker::start(dir.path(), &coordinator.url(), 1, &[]))
         .collect();
     let rt = cluster::runtime();
-    let result = rt.block_on(async {
+    let (result, last_event, info) = rt.block_on(async {
         let mut client = cluster::client(&coordinator.url()).await;
         let id = cluster::submit(&mut client, spec()).await;
-        cluster::wait_result(&mut client, id, JOB_TIMEOUT).await
+        // Follow it to its end: the last event of Watch is the job as Get then sees it.
+        let mut events = client
+            .watch(v1::JobRequest { id })
+            .await
+            .expect("watch")
+            .into_inner();
+        let mut last = None;
+        while let Some(event) = events.message().await.expect("a watch event") {
+            last = event.job;
+        }
+        let result = cluster::wait_result(&mut client, id, JOB_TIMEOUT).await;
+        (result, last.expect("events"), cluster::get(&mut client, id).await)
     });
     assert_eq!(&design_of(&result), embedded());
+    assert_eq!(last_event.state, v1::JobState::Finished as i32);
+    assert_eq!(last_event, info, "the final Watch event equals Get");
+    let progress = last_event.progress.expect("progress");
+    assert_eq!(progress.budget_used, result.budget_used);
 }
 
 #[test]
