@@ -175,6 +175,11 @@ impl Dispatcher {
         }
     }
 
+    /// Tasks of `job` waiting for a worker now.
+    pub fn queued_for(&self, job: u64) -> u64 {
+        self.lock().queues.get(&job).map_or(0, |q| q.len() as u64)
+    }
+
     /// Adds a connected worker; returns its id and a token cancelled when the dispatcher
     /// drops it (silence, quarantine: [`Dispatcher::drop_reason`] says why), so that its stream
     /// handler ends the stream. A quarantined name is refused with the reason.

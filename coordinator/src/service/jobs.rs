@@ -36,6 +36,29 @@ fn internal(e: StoreError) -> Status {
     Status::internal(format!("store error: {e}"))
 }
 
+impl JobsService {
+    /// The wire form of a job, with what the service knows beside the store: the workers
+    /// connected, the job's queued runs, whether it waits for workers or is being cancelled.
+    fn info(&self, s: &super::manager::Snapshot) -> v1::JobInfo {
+        info_of(&self.manager, s)
+    }
+}
+
+fn info_of(manager: &JobManager, s: &super::manager::Snapshot) -> v1::JobInfo {
+    let mut info = job_info(s);
+    let running = matches!(s.job.status, JobStatus::Running);
+    let workers = manager.dispatcher().stats().workers;
+    info.workers = u32::try_from(workers).unwrap_or(u32::MAX);
+    if running {
+        info.queued_runs = manager.dispatcher().queued_for(s.job.id);
+        info.waiting_for_workers = workers == 0;
+        if manager.is_cancelling(s.job.id) {
+            info.state = v1::JobState::Cancelling as i32;
+        }
+    }
+    info
+}
+
 fn not_found(id: u64) -> Status {
     Status::not_found(format!("job {id} not found"))
 }
@@ -68,7 +91,7 @@ impl Jobs for JobsService {
         let id = request.into_inner().id;
         let snapshot = self.manager.snapshot(id).map_err(internal)?;
         let snapshot = snapshot.ok_or_else(|| not_found(id))?;
-        Ok(Response::new(job_info(&snapshot)))
+        Ok(Response::new(self.info(&snapshot)))
     }
 
     async fn list(
@@ -77,7 +100,7 @@ impl Jobs for JobsService {
     ) -> Result<Response<v1::ListResponse>, Status> {
         let jobs = self.manager.snapshots().map_err(internal)?;
         Ok(Response::new(v1::ListResponse {
-            jobs: jobs.iter().map(job_info).collect(),
+            jobs: jobs.iter().map(|j| self.info(j)).collect(),
         }))
     }
 
@@ -144,9 +167,9 @@ impl Jobs for JobsService {
             .await;
         }
         let snapshot = self.manager.snapshot(id).map_err(internal)?;
-        Ok(Response::new(job_info(
-            &snapshot.ok_or_else(|| not_found(id))?,
-        )))
+        Ok(Response::new(
+            self.info(&snapshot.ok_or_else(|| not_found(id))?),
+        ))
     }
 }
 
@@ -160,7 +183,7 @@ fn async_stream(
     let (tx, rx) = tokio::sync::mpsc::channel(16);
     tokio::spawn(async move {
         let event = |s: &super::manager::Snapshot| v1::JobEvent {
-            job: Some(job_info(s)),
+            job: Some(info_of(&manager, s)),
         };
         if tx.send(Ok(event(&first))).await.is_err() {
             return;

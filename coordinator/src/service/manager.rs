@@ -141,6 +141,18 @@ impl JobManager {
         self.live().get(&id).map(|l| l.updates.subscribe())
     }
 
+    /// Whether job `id` runs with its cancellation asked for (it stops after its batch).
+    pub fn is_cancelling(&self, id: u64) -> bool {
+        self.live()
+            .get(&id)
+            .is_some_and(|l| l.cancel.load(Ordering::SeqCst))
+    }
+
+    /// The dispatcher of the jobs' runs.
+    pub fn dispatcher(&self) -> &Arc<Dispatcher> {
+        &self.dispatcher
+    }
+
     /// Cancels job `id` if it runs; returns whether it was running.
     pub fn cancel(&self, id: u64) -> bool {
         let running = match self.live().get(&id) {

@@ -260,6 +260,7 @@ pub fn job_info(s: &Snapshot) -> v1::JobInfo {
         message,
         progress: Some(progress),
         created_ms: s.job.created_ms,
+        ..v1::JobInfo::default()
     }
 }
 

@@ -101,6 +101,9 @@ fn job(id: u64, state: v1::JobState, used: u64) -> v1::JobInfo {
             best_mean: (used > 0).then_some(0.625),
         }),
         created_ms: 1_735_689_599_000,
+        workers: 2,
+        queued_runs: 0,
+        waiting_for_workers: false,
     }
 }
 

@@ -96,7 +96,11 @@ fn a_design_across_three_workers_equals_the_embedded_design() {
             last = event.job;
         }
         let result = cluster::wait_result(&mut client, id, JOB_TIMEOUT).await;
-        (result, last.expect("events"), cluster::get(&mut client, id).await)
+        (
+            result,
+            last.expect("events"),
+            cluster::get(&mut client, id).await,
+        )
     });
     assert_eq!(&design_of(&result), embedded());
     assert_eq!(last_event.state, v1::JobState::Finished as i32);
@@ -248,4 +252,47 @@ fn a_module_generation_on_workers_equals_the_embedded_one() {
     let served: serde_json::Value =
         serde_json::from_str(&result.module_set_json).expect("module set JSON");
     assert_eq!(served["modules"], embedded["modules"]);
+}
+
+#[test]
+fn a_job_without_workers_says_it_waits_and_a_cancelled_one_says_so() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let coordinator = Coordinator::start(&dir.path().join("store"), "127.0.0.1:0", &[]);
+    let rt = cluster::runtime();
+    rt.block_on(async {
+        let mut client = cluster::client(&coordinator.url()).await;
+        let id = cluster::submit(&mut client, spec()).await;
+        // No worker: the job says it waits, with its runs queued.
+        let started = std::time::Instant::now();
+        let info = loop {
+            let info = cluster::get(&mut client, id).await;
+            if info.queued_runs > 0 || started.elapsed() > Duration::from_secs(30) {
+                break info;
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        };
+        assert_eq!(info.state, v1::JobState::Running as i32);
+        assert!(info.waiting_for_workers && info.workers == 0, "{info:?}");
+        assert!(info.queued_runs > 0, "{info:?}");
+        // Cancelled: the answer is cancelled, or cancelling until it stops; then cancelled.
+        let answer = client
+            .cancel(v1::JobRequest { id })
+            .await
+            .expect("cancel")
+            .into_inner();
+        let states = [
+            v1::JobState::Cancelled as i32,
+            v1::JobState::Cancelling as i32,
+        ];
+        assert!(states.contains(&answer.state), "{answer:?}");
+        let end = cluster::wait_for_runs(&mut client, id, u64::MAX, Duration::from_secs(30)).await;
+        let end = if end.state == v1::JobState::Cancelling as i32 {
+            tokio::time::sleep(Duration::from_secs(2)).await;
+            cluster::get(&mut client, id).await
+        } else {
+            end
+        };
+        assert_eq!(end.state, v1::JobState::Cancelled as i32, "{end:?}");
+        assert!(!end.waiting_for_workers);
+    });
 }

@@ -15,6 +15,7 @@ pub fn state_name(state: i32) -> &'static str {
         Ok(v1::JobState::Finished) => "finished",
         Ok(v1::JobState::Failed) => "failed",
         Ok(v1::JobState::Cancelled) => "cancelled",
+        Ok(v1::JobState::Cancelling) => "cancelling",
         _ => "unknown",
     }
 }
@@ -24,8 +25,15 @@ pub fn state_name(state: i32) -> &'static str {
 pub struct JobJson {
     id: u64,
     spec: SpecJson,
-    /// running, finished, failed, cancelled (unknown for a state this build does not know).
+    /// running, cancelling, finished, failed, cancelled (unknown for a state this build does not
+    /// know).
     state: &'static str,
+    /// Workers connected to the coordinator.
+    workers: u32,
+    /// This job's runs waiting for a worker.
+    queued_runs: u64,
+    /// Running with no worker connected.
+    waiting_for_workers: bool,
     /// Why the job failed (failed only).
     #[serde(skip_serializing_if = "String::is_empty")]
     message: String,
@@ -80,6 +88,9 @@ impl JobJson {
                 modules: spec.modules.len(),
             },
             state: state_name(job.state),
+            workers: job.workers,
+            queued_runs: job.queued_runs,
+            waiting_for_workers: job.waiting_for_workers,
             message: job.message.clone(),
             progress: ProgressJson {
                 budget_used: p.budget_used,
@@ -149,6 +160,9 @@ pub fn state_line(job: &v1::JobInfo) -> String {
     );
     if !job.message.is_empty() {
         line.push_str(&format!(": {}", job.message));
+    }
+    if job.waiting_for_workers {
+        line.push_str(" (waiting for workers: none is connected)");
     }
     line
 }

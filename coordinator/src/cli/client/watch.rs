@@ -68,9 +68,12 @@ pub async fn follow(session: &Session, id: u64, json: bool) -> Result<(), CliErr
         }
     }
     bar.finish_and_clear();
-    let running = v1::JobState::Running as i32;
+    let ongoing = [
+        v1::JobState::Running as i32,
+        v1::JobState::Cancelling as i32,
+    ];
     let job = match last {
-        Some(job) if job.state != running => job,
+        Some(job) if !ongoing.contains(&job.state) => job,
         // The stream ended without a final state: ask for it.
         _ => {
             let job = session
