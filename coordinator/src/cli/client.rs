@@ -3,10 +3,12 @@
 //! `proto::transport`) and the translation of gRPC errors into messages and exit codes.
 
 mod jobs;
+mod rules;
 mod view;
 mod watch;
 
 pub use jobs::{CancelArgs, ResultArgs, StatusArgs, SubmitArgs, cancel, result, status, submit};
+pub use rules::{RulesArgs, rules};
 pub use view::state_name;
 pub use watch::{WatchArgs, run as watch};
 

@@ -63,6 +63,8 @@ enum Command {
     Result(client::ResultArgs),
     /// Cancel a job on a coordinator.
     Cancel(client::CancelArgs),
+    /// What a coordinator accepts: missions, methods and their budgets, limits, versions.
+    Rules(client::RulesArgs),
 }
 
 /// A failure with its exit code (the library's `coordinator::failure::Failure`).
@@ -95,6 +97,7 @@ pub fn main() -> ExitCode {
         Command::Watch(a) => client::watch(a),
         Command::Result(a) => client::result(a),
         Command::Cancel(a) => client::cancel(a),
+        Command::Rules(a) => client::rules(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -90,6 +90,43 @@ impl Method {
     }
 }
 
+impl Method {
+    /// The budgets `method` accepts: the smallest one and the step (for `modules`, per EvoStick
+    /// design). The racing methods' minimum is irace's for their grammar; EvoStick's budget is
+    /// whole generations.
+    pub fn budget_rule(self) -> (u64, u64) {
+        let generation = {
+            let o = EvoOptions::default();
+            (o.population * o.runs_per_individual) as u64
+        };
+        let racing = |space: crate::space::ParamSpace| {
+            RacingOptions::default().minimum_budget(space.non_fixed_count().max(1))
+        };
+        match self {
+            Method::Chocolate => (racing(crate::space::grammar::chocolate()), 1),
+            Method::Arlequin => (racing(crate::space::grammar::arlequin()), 1),
+            Method::Evostick | Method::Modules => (generation, generation),
+        }
+    }
+
+    /// The wire spec's fields the method takes beside method, budget and seed.
+    pub fn fields(self) -> &'static [&'static str] {
+        match self {
+            Method::Chocolate => &["mission", "robots", "duration_s", "non_elitist", "test"],
+            Method::Arlequin => &[
+                "mission",
+                "robots",
+                "duration_s",
+                "non_elitist",
+                "test",
+                "modules",
+            ],
+            Method::Evostick => &["mission", "robots", "duration_s"],
+            Method::Modules => &["robots", "duration_s", "designs", "reevaluations"],
+        }
+    }
+}
+
 /// `a, b, c` of some methods' names.
 pub fn names(methods: &[Method]) -> String {
     methods

@@ -149,6 +149,45 @@ impl Jobs for JobsService {
         }
     }
 
+    async fn rules(
+        &self,
+        _request: Request<v1::RulesRequest>,
+    ) -> Result<Response<v1::RulesResponse>, Status> {
+        let missions = sim_core::MISSIONS
+            .iter()
+            .map(|m| v1::MissionRule {
+                name: m.name.to_owned(),
+                description: m.description.to_owned(),
+                default_duration_s: f64::from(m.default_duration_s),
+                maximised: sim_core::missions::ScoreRule::of(&sim_core::MissionSpec::new(m.id))
+                    .direction
+                    == sim_core::missions::Direction::Maximise,
+            })
+            .collect();
+        let methods = Method::ALL
+            .iter()
+            .map(|m| {
+                let (minimum_budget, budget_multiple) = m.budget_rule();
+                v1::MethodRule {
+                    name: m.name().to_owned(),
+                    minimum_budget,
+                    budget_multiple,
+                    fields: m.fields().iter().map(|f| (*f).to_owned()).collect(),
+                }
+            })
+            .collect();
+        Ok(Response::new(v1::RulesResponse {
+            missions,
+            methods,
+            max_budget: self.limits.max_budget,
+            max_robots: self.limits.max_robots,
+            max_duration_s: self.limits.max_duration_s,
+            max_jobs: u32::try_from(self.limits.max_jobs).unwrap_or(u32::MAX),
+            api_version: proto::API_VERSION,
+            model_version: sim_core::MODEL_VERSION,
+        }))
+    }
+
     async fn cancel(
         &self,
         request: Request<v1::JobRequest>,

@@ -224,6 +224,33 @@ impl Jobs for Fake {
         job.state = v1::JobState::Cancelled as i32;
         Ok(Response::new(job))
     }
+
+    async fn rules(
+        &self,
+        request: Request<v1::RulesRequest>,
+    ) -> Result<Response<v1::RulesResponse>, Status> {
+        self.check(&request)?;
+        Ok(Response::new(v1::RulesResponse {
+            missions: vec![v1::MissionRule {
+                name: "aggregation-xor".into(),
+                description: "aggregate".into(),
+                default_duration_s: 180.0,
+                maximised: true,
+            }],
+            methods: vec![v1::MethodRule {
+                name: "evostick".into(),
+                minimum_budget: 1000,
+                budget_multiple: 1000,
+                fields: vec!["mission".into()],
+            }],
+            max_budget: 5000,
+            max_robots: 50,
+            max_duration_s: 600.0,
+            max_jobs: 2,
+            api_version: 1,
+            model_version: 2,
+        }))
+    }
 }
 
 /// A fake coordinator running on its own runtime while the test thread runs the binary.
@@ -421,6 +448,23 @@ fn json_outputs_parse() {
     assert_eq!(events.len(), 4);
     assert_eq!(events[1]["progress"]["budget_used"], 100);
     assert_eq!(events[3]["state"], "finished");
+    let rules = json(&server.ok("rules --json"));
+    assert_eq!(rules["methods"][0]["name"], "evostick");
+    assert_eq!(rules["methods"][0]["budget_multiple"], 1000);
+    assert_eq!(rules["missions"][0]["maximised"], true);
+    assert_eq!(
+        (rules["max_jobs"].as_u64(), rules["model_version"].as_u64()),
+        (Some(2), Some(2))
+    );
+    let text = server.ok("rules");
+    assert!(
+        text.contains("evostick   budget at least 1000, a multiple of 1000"),
+        "{text}"
+    );
+    assert!(
+        text.contains("limits: budget at most 5000 runs, 50 robots"),
+        "{text}"
+    );
 }
 
 #[test]
