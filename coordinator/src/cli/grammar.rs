@@ -1,9 +1,32 @@
 //! `arlequin grammar`: print a built-in grammar (Chocolate or Arlequin) in irace's
-//! parameter-file format, or as JSON.
+//! parameter-file format (irace 3.x's by default, or irace 4.x's), or as JSON.
 
 use super::CliError;
-use coordinator::space::{Domain, Expr, ParamSpace, arlequin, chocolate, write_parameter_file};
+use coordinator::space::{
+    Domain, Expr, IraceVersion, ParamSpace, arlequin, chocolate, write_parameter_file_for,
+};
 use serde_json::{Value, json};
+
+/// The irace that reads the printed file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum IraceVersionArg {
+    /// irace 3.x (3.5 is Debian's r-cran-irace): parameter lines only; the digits go into the
+    /// scenario (`digits = 2`), as a comment at the top says.
+    #[value(name = "3")]
+    Three,
+    /// irace 4.x: with the `[global]` section (digits) and `[forbidden]` when there are any.
+    #[value(name = "4")]
+    Four,
+}
+
+impl IraceVersionArg {
+    fn version(self) -> IraceVersion {
+        match self {
+            IraceVersionArg::Three => IraceVersion::Irace3,
+            IraceVersionArg::Four => IraceVersion::Irace4,
+        }
+    }
+}
 
 /// Arguments of `arlequin grammar`.
 #[derive(Debug, clap::Args)]
@@ -12,8 +35,12 @@ pub struct GrammarArgs {
     pub name: String,
     /// Print JSON (`grammar`, `digits`, `forbidden`, and per parameter `name`, `label`,
     /// `type`, `domain`, `condition`) instead of a parameter file.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "irace_version")]
     pub json: bool,
+    /// The irace major version whose parameter-file syntax to print: 3 (read by irace 3.x and
+    /// 4.x; the scenario sets the digits) or 4 (irace 4.x only: `[global]` holds the digits).
+    #[arg(long, value_enum, default_value_t = IraceVersionArg::Three)]
+    pub irace_version: IraceVersionArg,
 }
 
 /// Runs the command.
@@ -30,7 +57,10 @@ pub fn run(args: GrammarArgs) -> Result<(), CliError> {
     if args.json {
         println!("{}", to_json(&args.name, &space));
     } else {
-        print!("{}", write_parameter_file(&space));
+        print!(
+            "{}",
+            write_parameter_file_for(&space, args.irace_version.version())
+        );
     }
     Ok(())
 }
@@ -102,6 +132,10 @@ mod tests {
         Wrapper::command().debug_assert();
         let w = Wrapper::try_parse_from(["grammar", "arlequin", "--json"]).unwrap();
         assert_eq!((w.args.name.as_str(), w.args.json), ("arlequin", true));
+        assert_eq!(w.args.irace_version, IraceVersionArg::Three);
+        let w = Wrapper::try_parse_from(["grammar", "chocolate", "--irace-version", "4"]).unwrap();
+        assert_eq!(w.args.irace_version.version(), IraceVersion::Irace4);
+        assert!(Wrapper::try_parse_from(["grammar", "chocolate", "--irace-version", "5"]).is_err());
         assert!(Wrapper::try_parse_from(["grammar"]).is_err());
     }
 
@@ -110,6 +144,7 @@ mod tests {
         let e = run(GrammarArgs {
             name: "vanilla".into(),
             json: false,
+            irace_version: IraceVersionArg::Three,
         })
         .unwrap_err();
         assert_eq!(e.code, 2);

@@ -32,8 +32,8 @@ pub use automode::{from_fsm, to_automode_string, to_fsm};
 pub use error::SpaceError;
 pub use expr::{EvalValue, Expr, parse_expr};
 pub use file::{
-    apply_dependency_file, apply_forbidden_file, parse_forbidden_file, parse_parameter_file,
-    write_parameter_file,
+    IraceVersion, apply_dependency_file, apply_forbidden_file, parse_forbidden_file,
+    parse_parameter_file, write_parameter_file, write_parameter_file_for,
 };
 pub use grammar::{arlequin, chocolate};
 

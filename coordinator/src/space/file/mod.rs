@@ -1,5 +1,5 @@
-//! irace's parameter-file format: reading ([`parse_parameter_file`]), writing
-//! ([`write_parameter_file`]), separate forbidden files ([`parse_forbidden_file`],
+//! irace's parameter-file format: reading ([`parse_parameter_file`], irace 3.x and 4.x files),
+//! writing ([`write_parameter_file_for`] for irace 3.x or 4.x, [`write_parameter_file`]), separate forbidden files ([`parse_forbidden_file`],
 //! [`apply_forbidden_file`]) and AutoMoDe's `dependencyFile` ([`apply_dependency_file`]).
 //!
 //! # The format
@@ -25,8 +25,10 @@
 //! * `[forbidden]` lines are expressions; a configuration that makes one TRUE is rejected.
 //! * `[global]` lines are `key = value`; the only key is `digits` (1..=15, default 4).
 //!
-//! Without a `[global]` section the digits default to 4, as in irace; with irace ≤ 3.x the
-//! digits were a scenario option instead (set [`ParamSpace::digits`] then).
+//! The sections are irace 4.x syntax; irace 3.x files have none (irace 3.x refuses them) and
+//! take forbidden expressions from a separate file ([`apply_forbidden_file`]). Without a
+//! `[global]` section the digits default to 4, as in irace; with irace ≤ 3.x the digits were a
+//! scenario option instead (set [`ParamSpace::digits`] then).
 
 mod extra;
 mod write;
@@ -36,7 +38,7 @@ use std::collections::BTreeMap;
 use super::{Domain, Expr, Param, ParamSpace, ParamType, SpaceError, parse_expr};
 
 pub use extra::{apply_dependency_file, apply_forbidden_file, parse_forbidden_file};
-pub use write::write_parameter_file;
+pub use write::{IraceVersion, write_parameter_file, write_parameter_file_for};
 
 /// irace's default number of decimals.
 pub const DEFAULT_DIGITS: u32 = 4;

@@ -232,3 +232,44 @@ fn forbidden_files_add_expressions() {
         "{e}"
     );
 }
+
+#[test]
+fn irace3_files_have_no_sections_and_say_where_digits_and_forbidden_go() {
+    let s = chocolate();
+    let text = write_parameter_file_for(&s, IraceVersion::Irace3);
+    assert!(
+        !text.lines().any(|l| l.trim_start().starts_with('[')),
+        "{text}"
+    );
+    assert!(text.contains("`digits = 2`"), "{text}");
+    assert_eq!(text.matches("forbiddenFile").count(), 0, "{text}");
+    // Read back, only the digits differ: irace 3.x takes them from the scenario.
+    let back = parse_parameter_file(&text).unwrap();
+    assert_eq!(back.digits, DEFAULT_DIGITS);
+    assert_eq!(back.params, s.params);
+    assert_eq!(IraceVersion::default(), IraceVersion::Irace3);
+
+    let f = parse_parameter_file(FULL).unwrap();
+    let text = write_parameter_file_for(&f, IraceVersion::Irace3);
+    assert!(text.contains("forbiddenFile"), "{text}");
+    let back = parse_parameter_file(&text).unwrap();
+    assert!(back.forbidden.is_empty());
+    assert_eq!(back.params, f.params);
+    // The commented expressions are a forbidden file once uncommented.
+    let listed: String = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("#   "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_eq!(parse_forbidden_file(&listed).unwrap(), f.forbidden);
+}
+
+#[test]
+fn irace4_files_round_trip() {
+    for s in [chocolate(), parse_parameter_file(FULL).unwrap()] {
+        let text = write_parameter_file_for(&s, IraceVersion::Irace4);
+        assert!(text.contains("\n[global]\ndigits = "), "{text}");
+        assert_eq!(text, write_parameter_file(&s));
+        assert_eq!(parse_parameter_file(&text).unwrap(), s);
+    }
+}
