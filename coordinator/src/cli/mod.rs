@@ -16,6 +16,7 @@ mod options;
 mod progress;
 mod render;
 mod serve;
+mod target_runner;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -41,6 +42,9 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Print a built-in grammar (chocolate, arlequin) as an irace parameter file, or as JSON.
     Grammar(grammar::GrammarArgs),
+    /// Be irace's target runner: evaluate the configuration irace passes once, on the instance
+    /// (a mission) with irace's seed, and print its cost (the negated score).
+    TargetRunner(target_runner::TargetRunnerArgs),
     /// Generate Arlequin's neural modules with EvoStick, or export them as NEAT genomes.
     Modules(modules::ModulesArgs),
     /// List the missions.
@@ -71,12 +75,13 @@ pub use coordinator::failure::Failure as CliError;
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    // The service logs its lifecycle by default; one-shot commands only warnings.
-    init_tracing(if matches!(cli.command, Command::Serve(_)) {
-        "info"
-    } else {
+    // The service logs its lifecycle by default; one-shot commands only warnings; the target
+    // runner only errors (irace reads its standard error as output too).
+    init_tracing(match cli.command {
+        Command::Serve(_) => "info",
+        Command::TargetRunner(_) => "error",
         // The periodic progress lines of a bar that stderr cannot show.
-        "warn,progress=info"
+        _ => "warn,progress=info",
     });
     let result = match cli.command {
         Command::Design(a) => design::run(a),
@@ -84,6 +89,7 @@ pub fn main() -> ExitCode {
         Command::Report(a) => experiment::run_report(a),
         Command::Eval(a) => eval::run(a),
         Command::Grammar(a) => grammar::run(a),
+        Command::TargetRunner(a) => target_runner::run(a),
         Command::Missions(a) => missions::run(a),
         Command::Modules(a) => modules::run(a),
         Command::Render(a) => render::run(a),

@@ -99,27 +99,39 @@ pub fn control_software(
     arlequin: bool,
     modules: Option<&std::path::Path>,
 ) -> Result<sim_core::ControlSoftware, CliError> {
+    match (fsm, network) {
+        (Some(text), _) => pfsm_control(text, arlequin || modules.is_some(), modules, "--fsm"),
+        (None, Some(path)) => Ok(sim_core::ControlSoftware::Network(read_network(path)?)),
+        (None, None) => Err(CliError::usage("give --fsm or --network")),
+    }
+}
+
+/// The PFSM of the AutoMoDe configuration string `text`, validated: a Chocolate PFSM, or an
+/// Arlequin PFSM over the module set of `modules` (the shipped set when `None`). Errors are bad
+/// input that start with `what` (how the command names the string).
+pub fn pfsm_control(
+    text: &str,
+    arlequin: bool,
+    modules: Option<&std::path::Path>,
+    what: &str,
+) -> Result<sim_core::ControlSoftware, CliError> {
     use sim_core::ControlSoftware;
     use sim_core::controllers::pfsm::{parse_arlequin_config, parse_config};
     let fsm_error =
-        |e: sim_core::controllers::pfsm::ConfigError| CliError::usage(format!("--fsm: {e}"));
-    let arlequin = arlequin || modules.is_some();
-    let control = match (fsm, network, arlequin) {
-        (Some(text), _, true) => {
-            let set = coordinator::modules::shipped::read_or_default(modules)
-                .map_err(|e| CliError::usage(e.to_string()))?;
-            ControlSoftware::Arlequin {
-                fsm: parse_arlequin_config(text).map_err(fsm_error)?,
-                modules: Box::new(std::array::from_fn(|k| set.network(k))),
-            }
+        |e: sim_core::controllers::pfsm::ConfigError| CliError::usage(format!("{what}: {e}"));
+    let control = if arlequin {
+        let set = coordinator::modules::shipped::read_or_default(modules)
+            .map_err(|e| CliError::usage(e.to_string()))?;
+        ControlSoftware::Arlequin {
+            fsm: parse_arlequin_config(text).map_err(fsm_error)?,
+            modules: Box::new(std::array::from_fn(|k| set.network(k))),
         }
-        (Some(text), _, false) => ControlSoftware::Fsm(parse_config(text).map_err(fsm_error)?),
-        (None, Some(path), _) => ControlSoftware::Network(read_network(path)?),
-        (None, None, _) => return Err(CliError::usage("give --fsm or --network")),
+    } else {
+        ControlSoftware::Fsm(parse_config(text).map_err(fsm_error)?)
     };
     if let ControlSoftware::Fsm(fsm) | ControlSoftware::Arlequin { fsm, .. } = &control {
         sim_core::controllers::pfsm::config::validate(fsm)
-            .map_err(|e| CliError::usage(format!("--fsm: {e}")))?;
+            .map_err(|e| CliError::usage(format!("{what}: {e}")))?;
     }
     Ok(control)
 }
