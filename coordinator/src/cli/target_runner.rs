@@ -203,7 +203,7 @@ mod tests {
     }
 
     #[test]
-    fn the_cost_is_the_negated_score_and_depends_on_the_seed_only() {
+    fn the_cost_is_the_negated_score_of_the_run_with_irace_s_seed() {
         let argv = |seed: &'static str| {
             parse(&[
                 "--robots",
