@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Generates the paper-protocol module set part by part, one EvoStick design at a time, and commits
-# each part as it is written: data/modules/parts/<behaviour>-d<k>.json for design k, then, once a
-# behaviour's ten designs are there, the whole part <behaviour>.json (written from the store, which
-# already holds every design: nothing is simulated again) in place of the ten single-design files.
-# Resumable: designs whose file exists are skipped, and an interrupted design resumes from its store.
+# each part as it is written: data/modules/parts/<behaviour>-d<k>.json for design k. `modules
+# merge` chooses a behaviour's module once its ten designs are there, so the single-design parts
+# are the set's parts (no store is needed to finish a behaviour: a session that lost its store
+# goes on with the next design). Resumable: designs whose file exists are skipped, and an
+# interrupted design resumes from its store when the store is still there.
 #
 # usage: data/modules/generate-parts.sh ARLEQUIN_BINARY STORE_ROOT [BEHAVIOUR...]
 # Each line of data/modules/generation-log.tsv records one part: file, wall seconds, binary's build.
@@ -26,8 +27,8 @@ commit() { # message, paths...
 }
 
 for b in "${behaviours[@]}"; do
-  whole=data/modules/parts/$b.json
-  [ -f "$whole" ] && continue
+  # A behaviour written whole (from one store) is done.
+  [ -f "data/modules/parts/$b.json" ] && continue
   for k in $(seq 0 9); do
     out=data/modules/parts/$b-d$k.json
     [ -f "$out" ] && continue
@@ -38,11 +39,4 @@ for b in "${behaviours[@]}"; do
     printf '%s\t%s\t%s\t%s\n' "$out" "$(( $(date +%s) - start ))" "$build" "$(date -u +%FT%TZ)" >> "$log"
     commit "data/modules: design $k of the $b part (model version 2)" "$out" "$log"
   done
-  start=$(date +%s)
-  "$bin" modules generate --seed 1 --behaviours "$b" --store "$stores/$b" --out "$whole.tmp" 2> "$stores/$b.log"
-  mv "$whole.tmp" "$whole"
-  printf '%s\t%s\t%s\t%s\n' "$whole" "$(( $(date +%s) - start ))" "$build" "$(date -u +%FT%TZ)" >> "$log"
-  git rm -q data/modules/parts/"$b"-d*.json
-  commit "data/modules: the whole $b part (model version 2), from the store of its ten designs" \
-    "$whole" "$log" data/modules/parts/"$b"-d*.json
 done
