@@ -5,6 +5,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     tonic_prost_build::configure()
         .build_server(true)
         .build_client(true)
+        // Undecodable messages are INVALID_ARGUMENT, not INTERNAL (see src/codec.rs).
+        .codec_path("crate::codec::ArlequinCodec")
         .compile_fds(fds)?;
     // compile_fds does not emit it itself.
     println!("cargo:rerun-if-changed=proto");

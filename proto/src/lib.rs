@@ -6,9 +6,11 @@
 //! set that protox compiles in `build.rs`, so no system `protoc` is needed. [`convert`] is the
 //! one place that maps wire messages to sim-core types and back; [`transport`] is the one
 //! connection code (tokens, endpoints and TLS, health checks, the shutdown signal) of the
-//! coordinator and the worker.
+//! coordinator and the worker; [`codec`] is prost's codec with undecodable messages as
+//! INVALID_ARGUMENT.
 #![warn(missing_docs)]
 
+pub mod codec;
 pub mod convert;
 pub mod transport;
 

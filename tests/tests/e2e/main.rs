@@ -3,6 +3,7 @@
 mod bench;
 mod cluster;
 mod experiment_remote;
+mod malformed;
 mod resume;
 mod service;
 mod service_guard;
