@@ -3,6 +3,8 @@
 mod bench;
 mod cluster;
 mod experiment_remote;
+mod liar_worker;
+mod liars;
 mod resume;
 mod service;
 mod service_guard;
