@@ -222,6 +222,8 @@ impl Dispatcher {
     pub fn remove_worker(&self, worker: u64) {
         let mut s = self.lock();
         self.drop_worker(&mut s, worker, "its stream ended");
+        // Its handler ended the stream itself: nobody asks for the reason.
+        s.drop_reasons.remove(&worker);
         self.pump(&mut s);
     }
 
@@ -229,9 +231,7 @@ impl Dispatcher {
         let Some(w) = s.workers.remove(&worker) else {
             return;
         };
-        if !w.gone.is_cancelled() && why != "its stream ended" {
-            s.drop_reasons.insert(worker, why.to_owned());
-        }
+        s.drop_reasons.insert(worker, why.to_owned());
         w.gone.cancel();
         let mut requeued = 0;
         for task in w.holding {

@@ -62,16 +62,6 @@ impl Quarantine {
             format!("worker `{name}` is quarantined for {left} s more: {why}")
         })
     }
-
-    /// Names quarantined now.
-    pub fn len(&self) -> usize {
-        self.until.len()
-    }
-
-    /// Whether none is.
-    pub fn is_empty(&self) -> bool {
-        self.until.is_empty()
-    }
 }
 
 #[cfg(test)]
@@ -126,6 +116,6 @@ mod tests {
             q.refuses("liar", now + std::time::Duration::from_secs(61))
                 .is_none()
         );
-        assert!(q.is_empty());
+        assert!(q.until.is_empty(), "an expired quarantine is forgotten");
     }
 }

@@ -140,7 +140,7 @@ fn robots_and_ticks(
 /// A module generation's spec: the training missions' robots and duration, the plan.
 fn module_spec_from_wire(spec: &v1::JobSpec, limits: &Limits) -> Result<JobSpec, Status> {
     let bad = |field: &str, why: String| wire_check::bad(field, &why);
-    let generation = crate::study::config::evostick_generation();
+    let generation = Method::Modules.budget_rule().1;
     if !spec.budget.is_multiple_of(generation) {
         return Err(bad(
             "budget",

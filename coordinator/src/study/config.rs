@@ -208,8 +208,7 @@ pub fn validate(config: Config) -> Result<Plan, Failure> {
 
 /// The runs of one EvoStick generation: EvoStick's budget must be a multiple of it.
 pub fn evostick_generation() -> u64 {
-    let o = crate::evo::EvoOptions::default();
-    (o.population * o.runs_per_individual) as u64
+    methods::Method::Evostick.budget_rule().1
 }
 
 /// Checks the budget against every method: EvoStick needs whole generations, the racing
