@@ -34,15 +34,28 @@ pub struct Light {
     pub intensity: f64,
 }
 
+/// Where the robots are placed at the start of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Placement {
+    /// The origin-centred disc of this radius, m, drawn as the reference's `CoreLoopFunctions`
+    /// draws it (see [`Arena::place_robots`]).
+    Disc(f64),
+    /// Uniformly in the axis-aligned rectangle `min..max`, m (x then y drawn).
+    Rectangle(DVec2, DVec2),
+}
+
 /// The static environment of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arena {
-    /// Static walls.
+    /// Static walls: the arena's own, then any extra boxes.
     pub walls: Vec<WallBox>,
+    /// How many of `walls` (a prefix) exist when the robots are placed: boxes that a mission's
+    /// loop functions add after placement (SCA's shelter) come after them.
+    pub placement_walls: usize,
     /// The light.
     pub light: Light,
-    /// Radius of the placement disc, m.
-    pub placement_radius: f64,
+    /// Where robots start.
+    pub placement: Placement,
     /// Radius of the largest origin-centred disc that no wall enters, m: a robot whose sensing
     /// reach stays inside it needs no wall test.
     pub interior_radius: f64,
@@ -76,14 +89,80 @@ impl Arena {
             .collect();
         Arena {
             walls,
+            placement_walls: 12,
             light: Light {
                 position: DVec3::new(0.0, -5.0, 0.4),
                 intensity: 0.0,
             },
-            placement_radius: PLACEMENT_RADIUS_M * scale,
+            placement: Placement::Disc(PLACEMENT_RADIUS_M * scale),
             interior_radius: apothem - WALL_THICKNESS_M / 2.0,
             extent: apothem / (PI / 12.0).cos() + WALL_LENGTH_M * scale,
             convex: true,
+            wall_index: WallIndex::default(),
+            max_wall_height: None,
+        }
+    }
+
+    /// The arena with one more static box. `at_placement`: whether it exists when the robots are
+    /// placed (else it appears just after, and placement ignores it). The box keeps every
+    /// shortcut exact: the interior radius shrinks to the box's distance from the origin, the
+    /// extent grows to cover it, and the free space is no longer taken to be convex.
+    pub fn with_box(mut self, b: WallBox, at_placement: bool) -> Arena {
+        let reach = b.centre.length() + b.half_length.hypot(b.half_thickness);
+        self.extent = self.extent.max(reach + WALL_QUERY_REACH_M);
+        self.interior_radius = self
+            .interior_radius
+            .min(b.closest_point(DVec2::ZERO).length());
+        self.convex = false;
+        if at_placement {
+            self.walls.insert(self.placement_walls, b);
+            self.placement_walls += 1;
+        } else {
+            self.walls.push(b);
+        }
+        self
+    }
+
+    /// A closed polygon of walls of `thickness` and `height` centred on its edges (vertices in
+    /// order, m); `convex` says whether the polygon is convex.
+    pub fn polygon(vertices: &[DVec2], thickness: f64, height: f64, convex: bool) -> Arena {
+        let n = vertices.len();
+        let walls: Vec<WallBox> = (0..n)
+            .map(|i| {
+                let (a, b) = (vertices[i], vertices[(i + 1) % n]);
+                let along = (b - a).normalize();
+                WallBox {
+                    centre: (a + b) * 0.5,
+                    along,
+                    across: DVec2::new(-along.y, along.x),
+                    // Walls overlap at the corners by half a thickness, closing them.
+                    half_length: (b - a).length() / 2.0 + thickness / 2.0,
+                    half_thickness: thickness / 2.0,
+                    height,
+                }
+            })
+            .collect();
+        let interior_radius = walls
+            .iter()
+            .map(|w| w.closest_point(DVec2::ZERO).length())
+            .fold(f64::INFINITY, f64::min);
+        let extent = vertices
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(0.0, f64::max)
+            + thickness
+            + WALL_QUERY_REACH_M;
+        Arena {
+            placement_walls: walls.len(),
+            walls,
+            light: Light {
+                position: DVec3::new(0.0, -5.0, 0.4),
+                intensity: 0.0,
+            },
+            placement: Placement::Disc(PLACEMENT_RADIUS_M),
+            interior_radius,
+            extent,
+            convex,
             wall_index: WallIndex::default(),
             max_wall_height: None,
         }
@@ -115,17 +194,26 @@ impl Arena {
 
     /// Whether a robot body at `p` would overlap a wall.
     pub fn overlaps_wall(&self, p: DVec2) -> bool {
+        self.overlaps(p, &self.walls)
+    }
+
+    /// Whether a robot body at `p` would overlap a wall that exists at placement.
+    pub fn overlaps_placement_wall(&self, p: DVec2) -> bool {
+        self.overlaps(p, &self.walls[..self.placement_walls])
+    }
+
+    fn overlaps(&self, p: DVec2, walls: &[WallBox]) -> bool {
         p.length() + BODY_RADIUS_M > self.interior_radius
-            && self
-                .walls
+            && walls
                 .iter()
                 .any(|w| (w.closest_point(p) - p).length() < BODY_RADIUS_M)
     }
 
-    /// Places `n` robots uniformly in the placement disc with uniform headings, redrawing any
-    /// pose that overlaps a wall or an already placed robot, as AutoMoDe's loop functions do
-    /// (up to [`PLACEMENT_TRIES`] per robot). The disc point is drawn as (b R cos(2 pi a / b),
-    /// b R sin(2 pi a / b)) with a <= b two uniforms, which is area-uniform.
+    /// Places `n` robots with uniform headings, redrawing any pose that overlaps a wall present
+    /// at placement or an already placed robot, as AutoMoDe's loop functions do (up to
+    /// [`PLACEMENT_TRIES`] per robot). In a [`Placement::Disc`] the point is drawn as
+    /// (b R cos(2 pi a / b), b R sin(2 pi a / b)) with a <= b two uniforms, which is area-uniform;
+    /// draw order per try: the two uniforms, then the heading.
     ///
     /// Unlike the reference, robots not yet placed do not sit at their XML pose during the
     /// draws (a tiny bias of the reference that depends on its scenario file).
@@ -134,22 +222,30 @@ impl Arena {
         for i in 0..n {
             let mut placed = false;
             for _ in 0..PLACEMENT_TRIES {
-                let (mut a, mut b) = (rng.uniform(), rng.uniform());
-                if b < a {
-                    std::mem::swap(&mut a, &mut b);
-                }
-                let heading = rng.uniform_range(0.0, TAU);
-                if b == 0.0 {
-                    continue;
-                }
-                let r = b * self.placement_radius;
-                let p = dir(TAU * a / b) * r;
-                let free = !self.overlaps_wall(p)
+                let p = match self.placement {
+                    Placement::Disc(radius) => {
+                        let (mut a, mut b) = (rng.uniform(), rng.uniform());
+                        if b < a {
+                            std::mem::swap(&mut a, &mut b);
+                        }
+                        let heading = rng.uniform_range(0.0, TAU);
+                        if b == 0.0 {
+                            continue;
+                        }
+                        (dir(TAU * a / b) * (b * radius), heading)
+                    }
+                    Placement::Rectangle(lo, hi) => {
+                        let x = rng.uniform_range(lo.x, hi.x);
+                        let y = rng.uniform_range(lo.y, hi.y);
+                        (DVec2::new(x, y), rng.uniform_range(0.0, TAU))
+                    }
+                };
+                let free = !self.overlaps_placement_wall(p.0)
                     && poses
                         .iter()
-                        .all(|(q, _)| (*q - p).length_squared() >= (2.0 * BODY_RADIUS_M).powi(2));
+                        .all(|(q, _)| (*q - p.0).length_squared() >= (2.0 * BODY_RADIUS_M).powi(2));
                 if free {
-                    poses.push((p, heading));
+                    poses.push(p);
                     placed = true;
                     break;
                 }

@@ -87,7 +87,7 @@ pub(crate) fn evaluate_with<O: Observer>(
     key.mission.validate().map_err(EvalError::Mission)?;
     key.model.validate().map_err(EvalError::Model)?;
     let n = key.mission.robots as usize;
-    let mission = MissionKind::new(&key.mission);
+    let mission = MissionKind::new(&key.mission, key.seed).map_err(EvalError::Mission)?;
     let ticks = key.mission.ticks;
     let (score, diagnostics) = match &key.control {
         ControlSoftware::Fsm(spec) => {

@@ -95,6 +95,21 @@ impl WallBox {
         self.centre + self.along * a + self.across * b
     }
 
+    /// For `p` inside the box: the outward normal of the face nearest to it and the distance to
+    /// that face (ties go to the long faces).
+    pub fn nearest_face(&self, p: DVec2) -> (DVec2, f64) {
+        let l = self.local(p);
+        let to_long = self.half_thickness - l.y.abs();
+        let to_short = self.half_length - l.x.abs();
+        if to_long <= to_short {
+            let sign = if l.y >= 0.0 { 1.0 } else { -1.0 };
+            (self.across * sign, to_long.max(0.0))
+        } else {
+            let sign = if l.x >= 0.0 { 1.0 } else { -1.0 };
+            (self.along * sign, to_short.max(0.0))
+        }
+    }
+
     /// Distance from `p` to the box's centre line segment (cheap pre-test).
     #[inline]
     pub fn distance_to_axis(&self, p: DVec2) -> f64 {

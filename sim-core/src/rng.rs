@@ -23,6 +23,8 @@ pub enum Stream {
     Controller = 3,
     /// Per-run draws of a simulation model (pseudo-reality distortions).
     Model = 4,
+    /// A mission's own draws (the points its score samples at the end of a run).
+    Mission = 5,
 }
 
 /// SplitMix64 finaliser: a bijective 64-bit mixer used to derive independent seeds.

@@ -166,7 +166,7 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
                     let controllers = vec![Pfsm::new(&spec); n as usize];
                     let start = Instant::now();
                     let mut sim = Simulation::new(
-                        MissionKind::new(&mission),
+                        MissionKind::new(&mission, seed).map_err(CliError::usage)?,
                         controllers,
                         ModelParams::DESIGN,
                         seed,

@@ -96,7 +96,7 @@ pub fn run(budget: u64, json: bool) -> Result<(), CliError> {
     for seed in 0..5 {
         let t = Instant::now();
         let mut sim = Simulation::new(
-            MissionKind::new(&mission),
+            MissionKind::new(&mission, seed).map_err(CliError::usage)?,
             vec![Pfsm::new(&fsm); 20],
             ModelParams::DESIGN,
             seed,

@@ -1,27 +1,27 @@
 //! Missions: the `Mission` trait (arena set-up, per-step hooks, final score, as ARGoS loop
-//! functions), the mission options, and the registry. A new mission is one new file plus one line
-//! in [`MISSIONS`] and one arm in [`MissionKind`].
+//! functions), the mission options, and the registry.
 //!
-//! Two kinds: the benchmark missions (AGGREGATION-XOR, FORAGING; 180 s by default) and the six
-//! module-training missions of AutoMoDe-Arlequin (EXPLORATION, STOP, PHOTOTAXIS, ANTI-PHOTOTAXIS,
-//! ATTRACTION, REPULSION; 120 s by default), whose objectives are those the Arlequin NN modules were
-//! evolved for, all in [`training_arena`].
+//! Three kinds: the benchmark missions AGGREGATION-XOR and FORAGING (180 s by default), the five
+//! AutoMoDe-Chocolate missions AAC, CFA, LCN, SCA, SPC (120 s; plus `cfa-fixed`, CFA's intended
+//! objective), all of them mission files ([`data`], `sim-core/missions/`, embedded); and the six
+//! module-training missions of AutoMoDe-Arlequin (EXPLORATION, STOP, PHOTOTAXIS,
+//! ANTI-PHOTOTAXIS, ATTRACTION, REPULSION; 120 s), written in Rust because their objectives are
+//! sums over robot pairs and visited cells that the file format's primitives do not cover, all
+//! in [`training_arena`].
 
-mod aggregation_xor;
 mod anti_phototaxis;
 mod attraction;
+pub mod data;
 mod exploration;
-mod foraging;
 mod phototaxis;
 mod repulsion;
 pub mod score_rule;
 mod stop;
 
-pub use aggregation_xor::AggregationXor;
 pub use anti_phototaxis::AntiPhototaxis;
 pub use attraction::{Attraction, summed_pair_distances};
+pub use data::DataMission;
 pub use exploration::{Exploration, GRID_CELLS};
-pub use foraging::Foraging;
 pub use phototaxis::Phototaxis;
 pub use repulsion::{Repulsion, summed_nearest_distances};
 pub use score_rule::{Direction, Granularity, ScoreRule};
@@ -43,7 +43,7 @@ pub trait Mission {
     fn pre_step(&mut self, _world: &World) {}
     /// Called after every robot's control step, every step.
     fn post_step(&mut self, _world: &World) {}
-    /// The objective (to maximise) once the run is over.
+    /// The score once the run is over (better in the mission's [`Direction`]).
     fn score(&self, world: &World) -> f64;
 }
 
@@ -67,6 +67,18 @@ pub enum MissionId {
     Attraction,
     /// Module training: keep away from the nearest neighbour.
     Repulsion,
+    /// AutoMoDe-Chocolate: aggregation with ambient cues.
+    Aac,
+    /// AutoMoDe-Chocolate: coverage with forbidden areas, scored as the reference computes it.
+    Cfa,
+    /// CFA's intended objective (not a reference mission).
+    CfaFixed,
+    /// AutoMoDe-Chocolate: largest covering network.
+    Lcn,
+    /// AutoMoDe-Chocolate: shelter with constrained access.
+    Sca,
+    /// AutoMoDe-Chocolate: surface and perimeter coverage (minimised).
+    Spc,
 }
 
 /// Registry entry of a mission.
@@ -82,7 +94,8 @@ pub struct MissionInfo {
     pub default_duration_s: u32,
 }
 
-/// Every mission, in the order the CLI lists them.
+/// Every mission, in the order the CLI lists them. (Studies derive seeds from a mission's index
+/// here, so new missions go at the end.)
 pub const MISSIONS: &[MissionInfo] = &[
     MissionInfo {
         id: MissionId::AggregationXor,
@@ -132,6 +145,42 @@ pub const MISSIONS: &[MissionInfo] = &[
         description: "module training, gray floor: score = +(distance to the nearest robot, m, summed over robots and steps)",
         default_duration_s: TRAINING_DURATION_S,
     },
+    MissionInfo {
+        id: MissionId::Aac,
+        name: "aac",
+        description: "aggregate on the black disk (r 0.3 m at (0, 0.6)); white disk at (0, -0.6) and light in the south are cues; score = robots on black summed over steps",
+        default_duration_s: CHOCOLATE_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::Cfa,
+        name: "cfa",
+        description: "cover the arena outside three black disks (r 0.3 m), reference score with its quirk: 250 - d/100 for one sampled point, in [249.975, 250]",
+        default_duration_s: CHOCOLATE_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::CfaFixed,
+        name: "cfa-fixed",
+        description: "cover the arena outside three black disks (r 0.3 m), the intended objective: 100 (2.5 - E), E the mean distance from 10 000 centre-biased points to the nearest robot off black",
+        default_duration_s: CHOCOLATE_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::Lcn,
+        name: "lcn",
+        description: "form the network (links < 0.35 m) whose robots cover the most area (r 0.25 m each, inside r 1.2 m); score = that area, m^2, at the end",
+        default_duration_s: CHOCOLATE_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::Sca,
+        name: "sca",
+        description: "aggregate in the white shelter (0.6 x 0.15 m at the centre, open to the north, light north); score = robots in it summed over steps",
+        default_duration_s: CHOCOLATE_DURATION_S,
+    },
+    MissionInfo {
+        id: MissionId::Spc,
+        name: "spc",
+        description: "cover the white square and the black disk's perimeter; score = d_A / 0.08 + d_P / 0.06 (mean distances to the nearest covering robot), lower is better, worst 20.625",
+        default_duration_s: CHOCOLATE_DURATION_S,
+    },
 ];
 
 impl MissionId {
@@ -171,6 +220,8 @@ pub const DEFAULT_DURATION_S: u32 = 180;
 /// Default run length of the six module-training missions, s. (The reference's module test
 /// scenarios run 60 s; the training scenarios were not found.)
 pub const TRAINING_DURATION_S: u32 = 120;
+/// Run length of the five AutoMoDe-Chocolate missions, s.
+pub const CHOCOLATE_DURATION_S: u32 = 120;
 /// Most robots a run may have.
 pub const MAX_ROBOTS: u32 = 10_000;
 /// Longest run, s.
@@ -238,10 +289,8 @@ impl MissionSpec {
 /// A running mission of any kind (closed set, dispatched by `match`).
 #[derive(Debug, Clone)]
 pub enum MissionKind {
-    /// AGGREGATION-XOR.
-    AggregationXor(AggregationXor),
-    /// FORAGING.
-    Foraging(Foraging),
+    /// A mission file (AGGREGATION-XOR, FORAGING, the Chocolate missions).
+    Data(DataMission),
     /// EXPLORATION (module training).
     Exploration(Exploration),
     /// STOP (module training).
@@ -257,26 +306,34 @@ pub enum MissionKind {
 }
 
 impl MissionKind {
-    /// Builds the loop functions of `spec`.
-    pub fn new(spec: &MissionSpec) -> MissionKind {
-        match spec.id {
-            MissionId::AggregationXor => MissionKind::AggregationXor(AggregationXor::new(spec)),
-            MissionId::Foraging => MissionKind::Foraging(Foraging::new(spec)),
+    /// Builds the loop functions of `spec` for the run of seed `seed` (the seed gives the
+    /// stream of scores that sample points; the other missions ignore it). The error names a
+    /// built-in mission file that does not parse (a defect the tests rule out).
+    pub fn new(spec: &MissionSpec, seed: u64) -> Result<MissionKind, String> {
+        if let Some(def) = data::builtin_def(spec.id)? {
+            return Ok(MissionKind::Data(DataMission::new(def, spec, seed)));
+        }
+        Ok(match spec.id {
             MissionId::Exploration => MissionKind::Exploration(Exploration::new(spec)),
             MissionId::Stop => MissionKind::Stop(Stop::new(spec)),
             MissionId::Phototaxis => MissionKind::Phototaxis(Phototaxis::new(spec)),
             MissionId::AntiPhototaxis => MissionKind::AntiPhototaxis(AntiPhototaxis::new(spec)),
             MissionId::Attraction => MissionKind::Attraction(Attraction::new(spec)),
             MissionId::Repulsion => MissionKind::Repulsion(Repulsion::new(spec)),
-        }
+            other => {
+                return Err(format!(
+                    "mission `{}` has neither a file nor loop functions",
+                    other.name()
+                ));
+            }
+        })
     }
 }
 
 macro_rules! dispatch {
     ($self:ident, $m:ident => $e:expr) => {
         match $self {
-            MissionKind::AggregationXor($m) => $e,
-            MissionKind::Foraging($m) => $e,
+            MissionKind::Data($m) => $e,
             MissionKind::Exploration($m) => $e,
             MissionKind::Stop($m) => $e,
             MissionKind::Phototaxis($m) => $e,

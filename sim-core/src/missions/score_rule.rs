@@ -11,7 +11,8 @@ use super::{MissionId, MissionSpec};
 use crate::arena::DODECAGON_APOTHEM_M;
 
 /// Whether a higher or a lower score is better.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Direction {
     /// Higher is better.
     Maximise,
@@ -61,9 +62,20 @@ impl ScoreRule {
             max,
             granularity,
         };
+        if let Ok(Some(def)) = super::data::builtin_def(spec.id) {
+            return Self::of_def(def, spec);
+        }
         match spec.id {
+            // Every file mission was handled above; these are their rules should a file be
+            // missing (tested not to happen).
             MissionId::AggregationXor => rule(0.0, 1.0, Granularity::Fraction(spec.robots)),
-            MissionId::Foraging => rule(0.0, f64::MAX, Granularity::Integer),
+            MissionId::Foraging
+            | MissionId::Aac
+            | MissionId::Cfa
+            | MissionId::CfaFixed
+            | MissionId::Lcn
+            | MissionId::Sca
+            | MissionId::Spc => rule(f64::MIN, f64::MAX, Granularity::Real),
             MissionId::Exploration => rule(0.0, n * 400.0, Granularity::Integer),
             MissionId::Stop => rule(-n * steps * STEP_MOVE_BOUND_CM, 0.0, Granularity::Real),
             MissionId::Phototaxis => rule(-n * steps * reach, 0.0, Granularity::Real),
@@ -72,6 +84,72 @@ impl ScoreRule {
                 rule(-n * (n - 1.0) / 2.0 * steps * reach, 0.0, Granularity::Real)
             }
             MissionId::Repulsion => rule(0.0, n * steps * reach, Granularity::Real),
+        }
+    }
+
+    /// The rule of a mission file run with `spec`: each term's range (and whether it is whole)
+    /// follows from its kind, the options and its weight; the score's from their sum. A single
+    /// unweighted term keeps its own granularity (AGGREGATION-XOR's k/N, FORAGING's whole
+    /// deliveries); sums of whole terms with whole weights are whole; anything else is real,
+    /// with a margin for rounding.
+    pub fn of_def(def: &super::data::MissionDef, spec: &MissionSpec) -> ScoreRule {
+        use super::data::{Estimate, Term};
+        let n = f64::from(spec.robots);
+        let steps = f64::from(spec.ticks);
+        let s = spec.arena_scale;
+        let (mut min, mut max) = (def.score.offset, def.score.offset);
+        let mut whole = def.score.offset.fract() == 0.0;
+        let mut single = None;
+        for t in &def.score.terms {
+            let (lo, hi, g) = match t {
+                Term::RobotsInRegionAtEnd { .. } => (0.0, n, Granularity::Integer),
+                Term::RobotsInRegionPerStep { .. } => (0.0, n * steps, Granularity::Integer),
+                Term::FullerRegionAtEnd {
+                    per_robot: true, ..
+                } => (0.0, 1.0, Granularity::Fraction(spec.robots)),
+                Term::FullerRegionAtEnd { .. } => (0.0, n, Granularity::Integer),
+                Term::Deliveries { .. } => (0.0, f64::MAX, Granularity::Integer),
+                Term::DistanceToNearestRobot {
+                    cap,
+                    samples,
+                    estimate,
+                    ..
+                } => match estimate {
+                    Estimate::Mean => (0.0, cap * s, Granularity::Real),
+                    Estimate::LastSampleOverCount => {
+                        (0.0, cap * s / f64::from(*samples), Granularity::Real)
+                    }
+                },
+                Term::LargestNetworkArea { within_radius, .. } => {
+                    let r = within_radius * s;
+                    (0.0, std::f64::consts::PI * r * r, Granularity::Real)
+                }
+            };
+            let w = t.weight();
+            let (a, b) = (w * lo, w * hi);
+            min += a.min(b);
+            max += a.max(b);
+            whole &= w.fract() == 0.0 && !matches!(g, Granularity::Real);
+            single = Some(g);
+        }
+        let lone = def.score.terms.len() == 1
+            && def.score.offset == 0.0
+            && def.score.terms[0].weight() == 1.0;
+        let granularity = match single {
+            Some(g) if lone => g,
+            _ if whole => Granularity::Integer,
+            _ => Granularity::Real,
+        };
+        if matches!(granularity, Granularity::Real) {
+            let margin = 1e-9 * (min.abs().max(max.abs())) + 1e-12;
+            min -= margin;
+            max += margin;
+        }
+        ScoreRule {
+            direction: def.direction,
+            min,
+            max,
+            granularity,
         }
     }
 

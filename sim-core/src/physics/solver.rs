@@ -224,13 +224,23 @@ impl GroupSolver {
         for &(a, w) in &self.walls {
             let ga = members[a as usize];
             let p = world.pos[ga as usize];
-            let q = arena.walls[w as usize].closest_point(p);
+            let wall = &arena.walls[w as usize];
+            let q = wall.closest_point(p);
             let d = q - p;
-            let dist = d.length();
-            if dist >= BODY_RADIUS_M || dist == 0.0 {
+            let mut dist = d.length();
+            if dist >= BODY_RADIUS_M {
                 continue;
             }
-            let n = d / dist;
+            let n = if dist > 0.0 {
+                d / dist
+            } else {
+                // The centre is inside the box (a robot placed before the box existed, as in
+                // SCA): Chipmunk's circle-polygon query takes the face of least penetration, so
+                // the contact only stops motion deeper in, and the robot leaves by that face.
+                let (outward, depth) = wall.nearest_face(p);
+                dist = -depth;
+                -outward
+            };
             // Chipmunk puts the contact point midway between the two surfaces.
             let ra = n * (0.5 * (BODY_RADIUS_M + dist));
             let key = (u64::from(ga) << 32) | u64::from(WALL_BIT | w);

@@ -4,6 +4,8 @@
 //! `chocolate_scores.txt`, which were written by model version 1 (before the gray-ground tables of
 //! model version 2). Regenerate the file only for a change that is meant to change Chocolate:
 //! `ARLEQUIN_RECORD_CHOCOLATE=sim-core/tests/it/chocolate_scores.txt cargo test -p sim-core --test it chocolate`.
+//! The same keys on the missions added since (the Chocolate benchmark) are pinned the same way in
+//! `chocolate_missions_scores.txt` (`ARLEQUIN_RECORD_CHOCOLATE_MISSIONS=...`).
 //! Also: every score of these runs is one its mission's `ScoreRule` admits (the rule workers'
 //! results are checked against).
 
@@ -21,9 +23,12 @@ const FSMS: [&str; 6] = [
     "--nstates 4 --s0 5 --rep0 4.5 --n0 2 --n0x0 1 --c0x0 5 --p0x0 0.2 --n0x1 2 --c0x1 0 --p0x1 0.9 --s1 2 --n1 1 --n1x0 1 --c1x0 3 --p1x0 2 --w1x0 1.5 --s2 1 --n2 1 --n2x0 2 --c2x0 5 --p2x0 0.3 --s3 3 --n3 1 --n3x0 0 --c3x0 1 --p3x0 0.5",
 ];
 
-fn lines() -> Vec<String> {
+/// How many of [`MISSIONS`] `chocolate_scores.txt` covers (the rest are in the second file).
+const RECORDED_BY_MODEL_1: usize = 8;
+
+fn lines(missions: &[sim_core::missions::MissionInfo]) -> Vec<String> {
     let mut out = Vec::new();
-    for info in MISSIONS {
+    for info in missions {
         for (f, fsm) in FSMS.iter().enumerate() {
             for (model_name, model) in [
                 ("design", ModelParams::DESIGN),
@@ -54,7 +59,7 @@ fn lines() -> Vec<String> {
 
 #[test]
 fn chocolate_scores_are_those_of_model_version_1() {
-    let actual = lines();
+    let actual = lines(&MISSIONS[..RECORDED_BY_MODEL_1]);
     if let Ok(path) = std::env::var("ARLEQUIN_RECORD_CHOCOLATE") {
         std::fs::write(&path, actual.join("\n") + "\n").unwrap();
         return;
@@ -63,6 +68,25 @@ fn chocolate_scores_are_those_of_model_version_1() {
     assert_eq!(actual.len(), expected.len());
     for (a, e) in actual.iter().zip(&expected) {
         assert_eq!(a, e, "a Chocolate evaluation changed");
+    }
+}
+
+#[test]
+fn chocolate_scores_on_the_benchmark_missions_are_pinned() {
+    let actual = lines(&MISSIONS[RECORDED_BY_MODEL_1..]);
+    if let Ok(path) = std::env::var("ARLEQUIN_RECORD_CHOCOLATE_MISSIONS") {
+        std::fs::write(&path, actual.join("\n") + "\n").unwrap();
+        return;
+    }
+    let expected: Vec<&str> = include_str!("chocolate_missions_scores.txt")
+        .lines()
+        .collect();
+    assert_eq!(actual.len(), expected.len());
+    for (a, e) in actual.iter().zip(&expected) {
+        assert_eq!(
+            a, e,
+            "a Chocolate evaluation on a benchmark mission changed"
+        );
     }
 }
 

@@ -82,6 +82,7 @@ impl Mission for Open {
             a.interior_radius = 0.0;
             a.convex = false;
         }
+        a.placement_walls = a.walls.len();
         a.light = self.light;
         a
     }

@@ -16,7 +16,13 @@ fn set_up(id: MissionId, robots: &[Placed]) -> Simulation<MissionKind, Fixed> {
         robots: robots.len() as u32,
         ..MissionSpec::new(id)
     };
-    placed(MissionKind::new(&spec), noiseless(), robots, 7, true)
+    placed(
+        MissionKind::new(&spec, 7).unwrap(),
+        noiseless(),
+        robots,
+        7,
+        true,
+    )
 }
 
 /// Robots standing still at the given positions, all heading along +x.
@@ -210,10 +216,6 @@ fn foraging_adds_up_the_deliveries_of_all_robots() {
     let mut s = set_up(MissionId::Foraging, &robots);
     s.run(90);
     assert_eq!(s.score(), 2.0);
-    match s.mission() {
-        MissionKind::Foraging(f) => assert_eq!(f.deliveries(), 2),
-        other => panic!("not foraging: {other:?}"),
-    }
 }
 
 #[test]

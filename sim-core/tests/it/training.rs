@@ -29,7 +29,13 @@ fn set_up(id: MissionId, robots: &[Placed]) -> Simulation<MissionKind, Fixed> {
         robots: robots.len() as u32,
         ..MissionSpec::new(id)
     };
-    placed(MissionKind::new(&spec), noiseless(), robots, 3, false)
+    placed(
+        MissionKind::new(&spec, 3).unwrap(),
+        noiseless(),
+        robots,
+        3,
+        false,
+    )
 }
 
 /// Robots standing still at the given positions.
@@ -170,7 +176,7 @@ fn repulsion_rewards_distant_nearest_neighbours() {
 #[test]
 fn training_arena_is_gray_with_the_light_on_only_for_phototaxis() {
     for id in TRAINING {
-        let m = MissionKind::new(&MissionSpec::new(id));
+        let m = MissionKind::new(&MissionSpec::new(id), 0).unwrap();
         let arena = m.arena();
         assert_eq!(arena.walls.len(), 12, "{id:?}");
         assert_eq!(arena.light.position, TRAINING_LIGHT_POSITION_M, "{id:?}");
@@ -224,7 +230,7 @@ fn training_missions_are_registered() {
             (180, 1800)
         );
     }
-    assert_eq!(sim_core::MISSIONS.len(), 8);
+    assert_eq!(sim_core::MISSIONS.len(), 14);
 }
 
 /// A network whose bias weights drive both wheels at `speed` cm/s (|speed| < 12).
@@ -247,7 +253,7 @@ fn evostick_networks_run_in_the_training_missions() {
     };
     let run = |net: Network, id: MissionId| {
         let controllers = vec![NeuralController::new(net); 20];
-        let mission = MissionKind::new(&MissionSpec { id, ..spec });
+        let mission = MissionKind::new(&MissionSpec { id, ..spec }, 11).unwrap();
         let mut s = Simulation::new(mission, controllers, noiseless(), 11).unwrap();
         s.run(spec.ticks);
         s.score()
