@@ -16,6 +16,7 @@ use crate::methods::{Method, MethodOptions};
 use crate::optimizer::{Ask, DesignResult, Optimizer, Progress, Task};
 use crate::store::keys::KeyTemplate;
 use crate::store::{JobStatus, Store, StoreError, StoredKey};
+use sim_core::missions::{Direction, ScoreRule};
 use sim_core::{ControlSoftware, EvalKey, Evaluation, MODEL_VERSION, MissionSpec, ModelParams};
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
@@ -227,14 +228,27 @@ impl Engine<'_> {
             .model
             .validate()
             .map_err(EngineError::InvalidSpec)?;
+        // The one place where a mission's direction meets the design loops: they maximise, so
+        // a minimised mission's scores reach them negated (exact), and their means and best
+        // scores are turned back before anything records or reports them.
+        let minimise = ScoreRule::of(&self.spec.mission).direction == Direction::Minimise;
+        let orient = |x: f64| if minimise { -x } else { x };
+        let oriented = |mut p: Progress| {
+            p.best_mean = p.best_mean.map(orient);
+            p
+        };
         loop {
             if cancel.load(Ordering::SeqCst) {
                 return Err(EngineError::Cancelled);
             }
             match optimizer.ask() {
-                Ask::Done(result) => {
+                Ask::Done(mut result) => {
+                    for e in &mut result.elites {
+                        e.mean_score = orient(e.mean_score);
+                    }
                     self.store.finish_job(self.job, &result)?;
-                    self.store.put_progress(self.job, &optimizer.progress())?;
+                    self.store
+                        .put_progress(self.job, &oriented(optimizer.progress()))?;
                     self.store.flush_async().await?;
                     return Ok(result);
                 }
@@ -247,11 +261,14 @@ impl Engine<'_> {
                     for c in new_candidates {
                         self.candidates.insert(c.id, c.control);
                     }
-                    let base = optimizer.progress();
+                    let base = oriented(optimizer.progress());
                     let scores = self.batch(&tasks, evaluator, &base, on_progress, wrote);
-                    let scores = scores.await?;
+                    let mut scores = scores.await?;
+                    for s in &mut scores {
+                        *s = orient(*s);
+                    }
                     optimizer.tell(&scores);
-                    let progress = optimizer.progress();
+                    let progress = oriented(optimizer.progress());
                     self.store.put_progress(self.job, &progress)?;
                     on_progress(&progress);
                 }

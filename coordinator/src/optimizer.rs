@@ -85,7 +85,8 @@ pub struct Progress {
     pub step: u32,
     /// Candidates still alive in the current race.
     pub alive: u32,
-    /// Best mean score so far (maximised), if any.
+    /// Best mean score so far, in the mission's own terms (the engine turns a minimised
+    /// mission's scores back), if any.
     pub best_mean: Option<f64>,
 }
 

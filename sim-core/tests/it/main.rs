@@ -1,5 +1,6 @@
 //! Integration tests of sim-core through its public API.
 
+mod benchmark_missions;
 mod chocolate_unchanged;
 mod common;
 mod config;

@@ -211,3 +211,6 @@ impl MissionDef {
         check::check_def(self)
     }
 }
+
+#[cfg(test)]
+mod tests;
