@@ -105,20 +105,43 @@ pub fn modules_from_wire(modules: &[v1::Network]) -> Result<[Network; 6], String
     Ok(out.try_into().expect("six networks"))
 }
 
-/// Encodes a mission.
+/// Encodes a mission (a mission file with its canonical text).
 pub fn mission_to_wire(mission: &MissionSpec) -> v1::Mission {
+    let file = match mission.id {
+        MissionId::File(_) => mission.id.file_text().unwrap_or_default().to_owned(),
+        _ => String::new(),
+    };
     v1::Mission {
         id: mission.id.name().to_owned(),
         robots: mission.robots,
         ticks: mission.ticks,
         arena_scale: mission.arena_scale,
+        file,
     }
+}
+
+/// The mission a wire name and file name: the file when there is one (registered in this
+/// process; its name must equal `id` when `id` is given), else the built-in mission `id`.
+pub fn mission_id_from_wire(id: &str, file: &str) -> Result<MissionId, String> {
+    if file.is_empty() {
+        return MissionId::from_name(id).map_err(|e| format!("id: {e}"));
+    }
+    let m = sim_core::missions::data::register(file)
+        .map(MissionId::File)
+        .map_err(|e| format!("file: {e}"))?;
+    if !id.is_empty() && id != m.name() {
+        return Err(format!(
+            "id: `{id}` is not the mission file's name `{}`",
+            m.name()
+        ));
+    }
+    Ok(m)
 }
 
 /// Decodes and validates a mission.
 pub fn mission_from_wire(mission: &v1::Mission) -> Result<MissionSpec, String> {
     let spec = MissionSpec {
-        id: MissionId::from_name(&mission.id).map_err(|e| format!("id: {e}"))?,
+        id: mission_id_from_wire(&mission.id, &mission.file)?,
         robots: mission.robots,
         ticks: mission.ticks,
         arena_scale: mission.arena_scale,

@@ -49,6 +49,8 @@ pub enum Placement {
 pub struct Arena {
     /// Static walls: the arena's own, then any extra boxes.
     pub walls: Vec<WallBox>,
+    /// How many of `walls` (a prefix) enclose the arena (the rest are boxes inside it).
+    pub enclosing_walls: usize,
     /// How many of `walls` (a prefix) exist when the robots are placed: boxes that a mission's
     /// loop functions add after placement (SCA's shelter) come after them.
     pub placement_walls: usize,
@@ -89,6 +91,7 @@ impl Arena {
             .collect();
         Arena {
             walls,
+            enclosing_walls: 12,
             placement_walls: 12,
             light: Light {
                 position: DVec3::new(0.0, -5.0, 0.4),
@@ -153,6 +156,7 @@ impl Arena {
             + thickness
             + WALL_QUERY_REACH_M;
         Arena {
+            enclosing_walls: walls.len(),
             placement_walls: walls.len(),
             walls,
             light: Light {

@@ -108,7 +108,7 @@ pub fn run(args: EvalArgs) -> Result<(), CliError> {
     let scores: Vec<f64> = runs.iter().map(|r| r.score).collect();
     let summary = Summary::of(&scores).expect("at least one run");
     let report = Report {
-        mission: args.mission.mission.clone(),
+        mission: mission.id.name().to_owned(),
         robots: mission.robots,
         duration_s: f64::from(mission.ticks) / 10.0,
         fsm: match &control {

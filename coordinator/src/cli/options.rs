@@ -8,25 +8,59 @@ use sim_core::missions::{DEFAULT_ROBOTS, MissionId, MissionSpec};
 #[derive(Debug, Clone, clap::Args)]
 pub struct MissionArgs {
     /// Mission name (see `arlequin missions`).
+    #[arg(
+        long,
+        required_unless_present = "mission_file",
+        conflicts_with = "mission_file"
+    )]
+    pub mission: Option<String>,
+    /// A mission file (format arlequin-mission/1; `arlequin missions --describe NAME` prints
+    /// one to start from) instead of --mission.
+    #[arg(long, value_name = "FILE")]
+    pub mission_file: Option<std::path::PathBuf>,
+    /// Number of robots [default: the mission's, 20 for every built-in mission].
     #[arg(long)]
-    pub mission: String,
-    /// Number of robots.
-    #[arg(long, default_value_t = DEFAULT_ROBOTS)]
-    pub robots: u32,
+    pub robots: Option<u32>,
     /// Run length in seconds, a multiple of the 0.1-s control step [default: the mission's: 180
-    /// for aggregation-xor and foraging, 120 for the module-training missions].
+    /// for aggregation-xor and foraging, 120 for the others, a file's duration_s].
     #[arg(long)]
     pub duration: Option<f64>,
 }
 
 impl MissionArgs {
+    /// The mission the options name (a file is read, checked and registered).
+    pub fn id(&self) -> Result<MissionId, CliError> {
+        mission_id(self.mission.as_deref(), self.mission_file.as_deref())
+    }
+
     /// The validated mission options.
     pub fn spec(&self) -> Result<MissionSpec, CliError> {
-        let id = MissionId::from_name(&self.mission).map_err(CliError::usage)?;
+        let id = self.id()?;
         let duration = self
             .duration
             .unwrap_or_else(|| f64::from(id.default_duration_s()));
-        mission_spec(id, self.robots, duration)
+        mission_spec(id, self.robots.unwrap_or(id.default_robots()), duration)
+    }
+}
+
+/// The mission of `--mission NAME` or `--mission-file FILE`; the error names the file and
+/// what is wrong in it.
+pub fn mission_id(
+    name: Option<&str>,
+    file: Option<&std::path::Path>,
+) -> Result<MissionId, CliError> {
+    match (name, file) {
+        (_, Some(path)) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| CliError::usage(format!("--mission-file {}: {e}", path.display())))?;
+            sim_core::missions::data::register(&text)
+                .map(MissionId::File)
+                .map_err(|e| CliError::usage(format!("--mission-file {}: {e}", path.display())))
+        }
+        (Some(name), None) => MissionId::from_name(name).map_err(CliError::usage),
+        (None, None) => Err(CliError::usage(
+            "--mission NAME or --mission-file FILE is required (see `arlequin missions`)",
+        )),
     }
 }
 

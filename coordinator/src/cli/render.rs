@@ -101,7 +101,7 @@ pub fn run(args: RenderArgs) -> Result<(), CliError> {
     };
     let (arena, floor, frames, score) = record(&key)?;
     let rec = Recording {
-        mission: args.mission.mission.clone(),
+        mission: key.mission.id.name().to_owned(),
         seed: args.seed,
         run_seed: key.seed,
         score,

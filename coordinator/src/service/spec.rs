@@ -11,7 +11,7 @@ use proto::v1;
 use sim_core::ControlSoftware;
 use sim_core::controllers::neural::Network;
 use sim_core::controllers::pfsm::{parse_arlequin_config, parse_config};
-use sim_core::missions::{DEFAULT_ROBOTS, MissionId, MissionSpec};
+use sim_core::missions::{MissionId, MissionSpec};
 use sim_core::params::TICKS_PER_SECOND;
 use tonic::Status;
 
@@ -53,7 +53,14 @@ pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result
     if method == Method::Modules {
         return module_spec_from_wire(spec, limits);
     }
-    let id = MissionId::from_name(&spec.mission).map_err(|e| bad("mission", e))?;
+    let id =
+        proto::convert::mission_id_from_wire(&spec.mission, &spec.mission_file).map_err(|e| {
+            if spec.mission_file.is_empty() {
+                bad("mission", e.trim_start_matches("id: ").to_owned())
+            } else {
+                bad("mission_file", e.trim_start_matches("file: ").to_owned())
+            }
+        })?;
     let (robots, ticks) = robots_and_ticks(spec, id, limits)?;
     let mission = MissionSpec {
         robots,
@@ -105,7 +112,7 @@ fn robots_and_ticks(
     limits: &Limits,
 ) -> Result<(u32, u32), Status> {
     let robots = if spec.robots == 0 {
-        DEFAULT_ROBOTS
+        mission.default_robots()
     } else {
         spec.robots
     };
@@ -217,6 +224,10 @@ pub fn job_spec_to_wire(spec: &JobSpec) -> v1::JobSpec {
     v1::JobSpec {
         method: spec.method().name().to_owned(),
         mission: spec.mission.id.name().to_owned(),
+        mission_file: match spec.mission.id {
+            MissionId::File(_) => spec.mission.id.file_text().unwrap_or_default().to_owned(),
+            _ => String::new(),
+        },
         robots: spec.mission.robots,
         duration_s: f64::from(spec.mission.ticks) / f64::from(TICKS_PER_SECOND),
         budget: spec.budget,

@@ -46,10 +46,16 @@ fn brief_message(why: &str) -> String {
 /// Refuses every field of `spec` that `method` does not take, naming it.
 pub fn refuse_unused(method: Method, spec: &v1::JobSpec) -> Result<(), Status> {
     let racing = "racing methods only: chocolate, arlequin";
-    let checks: [(&str, bool, bool, &str); 6] = [
+    let checks: [(&str, bool, bool, &str); 7] = [
         (
             "mission",
             !spec.mission.is_empty(),
+            method != Method::Modules,
+            "method modules trains each behaviour on its own mission; leave it empty",
+        ),
+        (
+            "mission_file",
+            !spec.mission_file.is_empty(),
             method != Method::Modules,
             "method modules trains each behaviour on its own mission; leave it empty",
         ),

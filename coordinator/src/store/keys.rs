@@ -71,7 +71,7 @@ impl StoredKey {
              proximity-noise={proximity_noise} light-noise={light_noise} \
              ground-noise={ground_noise} rab-loss-probability={rab_loss_probability} \
              rab-range-m={rab_range_m} seed={seed} control=",
-            id.name()
+            mission_field(*id)
         );
         if !distortion.is_none() {
             // Only pseudo-reality keys carry it, so design-model keys are unchanged.
@@ -100,6 +100,16 @@ impl StoredKey {
     /// The key as text.
     pub fn as_str(&self) -> &str {
         &self.0
+    }
+}
+
+/// The `mission=` value of a key: a built-in mission's name, or `file:` and the SHA-256 of a
+/// mission file's canonical text (the text itself travels in job specs and tasks), so two
+/// definitions never share a key and built-in missions keep the keys they always had.
+fn mission_field(id: sim_core::MissionId) -> String {
+    match id {
+        sim_core::MissionId::File(f) => format!("file:{}", f.entry().digest),
+        other => other.name().to_owned(),
     }
 }
 

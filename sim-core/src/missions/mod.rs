@@ -47,9 +47,10 @@ pub trait Mission {
     fn score(&self, world: &World) -> f64;
 }
 
-/// Identifies a mission.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+/// Identifies a mission: a built-in one, or a mission file this process was given. Serialised
+/// as the built-in mission's name, or as `{"file": <canonical text>}` (reading one registers
+/// the file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum MissionId {
     /// Aggregate on either of two black spots.
     AggregationXor,
@@ -79,6 +80,39 @@ pub enum MissionId {
     Sca,
     /// AutoMoDe-Chocolate: surface and perimeter coverage (minimised).
     Spc,
+    /// A user's mission file (see [`data::registry`]).
+    File(data::FileMission),
+}
+
+/// How [`MissionId`] reads and writes itself.
+#[derive(Serialize, Deserialize)]
+#[serde(untagged)]
+enum MissionRepr<'a> {
+    Name(std::borrow::Cow<'a, str>),
+    File { file: std::borrow::Cow<'a, str> },
+}
+
+impl Serialize for MissionId {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            MissionId::File(f) => MissionRepr::File {
+                file: f.entry().text.as_str().into(),
+            },
+            other => MissionRepr::Name(other.name().into()),
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for MissionId {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        match MissionRepr::deserialize(d)? {
+            MissionRepr::Name(n) => MissionId::from_name(&n).map_err(serde::de::Error::custom),
+            MissionRepr::File { file } => data::register(&file)
+                .map(MissionId::File)
+                .map_err(serde::de::Error::custom),
+        }
+    }
 }
 
 /// Registry entry of a mission.
@@ -189,15 +223,49 @@ impl MissionId {
         MISSIONS.iter().find(|m| m.id == self)
     }
 
-    /// The command-line name.
+    /// The command-line name (a mission file's own `name`).
     pub fn name(self) -> &'static str {
-        self.info().map_or("?", |m| m.name)
+        match self {
+            MissionId::File(f) => f.entry().def.name.as_str(),
+            _ => self.info().map_or("?", |m| m.name),
+        }
     }
 
-    /// The default run length, s: 180 for the benchmark missions, 120 for module training.
+    /// The default run length, s: 180 for AGGREGATION-XOR and FORAGING, 120 for the Chocolate
+    /// and module-training missions, a file's `duration_s`.
     pub fn default_duration_s(self) -> u32 {
-        self.info()
-            .map_or(DEFAULT_DURATION_S, |m| m.default_duration_s)
+        match self {
+            MissionId::File(f) => f.entry().def.duration_s,
+            _ => self
+                .info()
+                .map_or(DEFAULT_DURATION_S, |m| m.default_duration_s),
+        }
+    }
+
+    /// The default number of robots: 20, or a file's `robots`.
+    pub fn default_robots(self) -> u32 {
+        match self {
+            MissionId::File(f) => f.entry().def.robots,
+            _ => DEFAULT_ROBOTS,
+        }
+    }
+
+    /// The mission's definition when it is a mission file (built in or given), `Ok(None)` for
+    /// the missions written in Rust; the error names a built-in file that does not parse.
+    pub fn def(self) -> Result<Option<&'static data::MissionDef>, String> {
+        match self {
+            MissionId::File(f) => Ok(Some(&f.entry().def)),
+            _ => data::builtin_def(self),
+        }
+    }
+
+    /// The mission's file as text: a built-in file as shipped (with its comments), a given
+    /// file's canonical text; `None` for the missions written in Rust.
+    pub fn file_text(self) -> Option<&'static str> {
+        match self {
+            MissionId::File(f) => Some(f.entry().text.as_str()),
+            _ => data::builtin_text(self),
+        }
     }
 
     /// Looks a mission up by name; the error lists the valid names.
@@ -242,12 +310,12 @@ pub struct MissionSpec {
 }
 
 impl MissionSpec {
-    /// The reference set-up: 20 robots, the mission's default duration
+    /// The reference set-up: the mission's robots ([`MissionId::default_robots`]) and duration
     /// ([`MissionId::default_duration_s`]), reference arena.
     pub fn new(id: MissionId) -> MissionSpec {
         MissionSpec {
             id,
-            robots: DEFAULT_ROBOTS,
+            robots: id.default_robots(),
             ticks: id.default_duration_s() * TICKS_PER_SECOND,
             arena_scale: 1.0,
         }
@@ -310,7 +378,7 @@ impl MissionKind {
     /// stream of scores that sample points; the other missions ignore it). The error names a
     /// built-in mission file that does not parse (a defect the tests rule out).
     pub fn new(spec: &MissionSpec, seed: u64) -> Result<MissionKind, String> {
-        if let Some(def) = data::builtin_def(spec.id)? {
+        if let Some(def) = spec.id.def()? {
             return Ok(MissionKind::Data(DataMission::new(def, spec, seed)));
         }
         Ok(match spec.id {

@@ -62,7 +62,7 @@ impl ScoreRule {
             max,
             granularity,
         };
-        if let Ok(Some(def)) = super::data::builtin_def(spec.id) {
+        if let Ok(Some(def)) = spec.id.def() {
             return Self::of_def(def, spec);
         }
         match spec.id {
@@ -75,7 +75,8 @@ impl ScoreRule {
             | MissionId::CfaFixed
             | MissionId::Lcn
             | MissionId::Sca
-            | MissionId::Spc => rule(f64::MIN, f64::MAX, Granularity::Real),
+            | MissionId::Spc
+            | MissionId::File(_) => rule(f64::MIN, f64::MAX, Granularity::Real),
             MissionId::Exploration => rule(0.0, n * 400.0, Granularity::Integer),
             MissionId::Stop => rule(-n * steps * STEP_MOVE_BOUND_CM, 0.0, Granularity::Real),
             MissionId::Phototaxis => rule(-n * steps * reach, 0.0, Granularity::Real),

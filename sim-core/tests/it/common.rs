@@ -83,6 +83,7 @@ impl Mission for Open {
             a.convex = false;
         }
         a.placement_walls = a.walls.len();
+        a.enclosing_walls = a.walls.len();
         a.light = self.light;
         a
     }

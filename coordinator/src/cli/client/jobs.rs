@@ -19,10 +19,14 @@ pub struct SubmitArgs {
     #[arg(long, value_enum)]
     method: Method,
     /// Mission name (see `arlequin missions`); not for --method modules.
-    #[arg(long, required_unless_present_any = ["method"], default_value = "")]
+    #[arg(long, default_value = "", conflicts_with = "mission_file")]
     mission: String,
-    /// Number of robots.
-    #[arg(long, default_value_t = sim_core::missions::DEFAULT_ROBOTS)]
+    /// A mission file (format arlequin-mission/1; see `arlequin missions --describe NAME`)
+    /// instead of --mission; its text is sent with the job.
+    #[arg(long, value_name = "FILE")]
+    mission_file: Option<PathBuf>,
+    /// Number of robots [default: the mission's, 20 for every built-in mission].
+    #[arg(long, default_value_t = 0, hide_default_value = true)]
     robots: u32,
     /// Run length in seconds, a multiple of the 0.1-s control step [default: the mission's: 180
     /// for aggregation-xor and foraging, 120 for the module-training missions].
@@ -101,11 +105,16 @@ impl SubmitArgs {
             Vec::new()
         };
         let generation = self.method == Method::Modules;
-        if generation != self.mission.is_empty() {
+        let mission_file = match &self.mission_file {
+            Some(path) => std::fs::read_to_string(path)
+                .map_err(|e| CliError::usage(format!("--mission-file {}: {e}", path.display())))?,
+            None => String::new(),
+        };
+        if generation != (self.mission.is_empty() && mission_file.is_empty()) {
             return Err(CliError::usage(if generation {
                 "--method modules trains each behaviour on its own mission: no --mission"
             } else {
-                "--mission is required (see `arlequin missions`)"
+                "--mission or --mission-file is required (see `arlequin missions`)"
             }));
         }
         if !generation && (self.designs.is_some() || self.reevaluations.is_some()) {
@@ -116,6 +125,7 @@ impl SubmitArgs {
         Ok(v1::JobSpec {
             method: self.method.name().to_owned(),
             mission: self.mission.clone(),
+            mission_file,
             robots: self.robots,
             duration_s: self.duration.unwrap_or(0.0),
             budget: self.budget,

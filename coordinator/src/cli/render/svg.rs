@@ -109,8 +109,7 @@ pub(crate) fn scene(rec: &Recording) -> String {
     let arena = &rec.arena;
     let mut s = String::new();
     // The arena's inside: the walls' inner corners, by angle.
-    let mut corners: Vec<(f64, f64)> = arena
-        .walls
+    let mut corners: Vec<(f64, f64)> = arena.walls[..arena.enclosing_walls.min(arena.walls.len())]
         .iter()
         .flat_map(|w| {
             let inner = w.centre - w.across * w.half_thickness;

@@ -12,12 +12,14 @@
 mod builtin;
 mod check;
 pub mod region;
+pub mod registry;
 mod runtime;
 pub mod terms;
 
 pub use builtin::{BUILTIN_FILES, builtin_def, builtin_text};
 pub use check::check_geometry;
 pub use region::{Boundary, Region};
+pub use registry::{FileMission, file_digest, register};
 pub use runtime::DataMission;
 pub use terms::{Estimate, Sampler, Term};
 
