@@ -74,7 +74,8 @@ fn spec() -> v1::JobSpec {
     v1::JobSpec {
         method: "chocolate".into(),
         mission: "foraging".into(),
-        robots: 20,
+        // 0: the mission's own number of robots (20 for every built-in mission).
+        robots: 0,
         duration_s: 0.0,
         budget: 1000,
         seed: 1,
@@ -407,7 +408,8 @@ fn submit_prints_the_id_and_sends_the_spec() {
     let defaults = v1::JobSpec {
         method: "evostick".into(),
         mission: "foraging".into(),
-        robots: 20,
+        // 0: the mission's own number of robots (20 for every built-in mission).
+        robots: 0,
         duration_s: 0.0,
         budget: 800,
         seed: 1,
