@@ -18,8 +18,10 @@ command's options first, in a targetRunner script:
   exec arlequin target-runner --duration 60 \"$@\"
 
 The instance is a mission name (see `arlequin missions`): an instance file lists one a line, and \
-the scenario sets `trainInstancesDir = \"\"` so that irace passes the names as written. The seed \
-is the run's seed. The output is one number, the cost that irace minimises: the negated score. \
+the scenario sets `trainInstancesDir = \"\"` so that irace passes the names as written; or it is \
+a mission file (`*.toml`, e.g. a trainInstancesDir of mission files). The seed is the run's seed. \
+The output is one number, the cost that irace minimises: the negated score, or the score itself \
+for a minimised mission (spc). \
 Errors go to the standard error with exit status 2 (bad input) or 1, which stops irace with the \
 message. Warnings are not printed (irace reads the standard error as output too); ARLEQUIN_LOG=warn \
 shows them. A number between the instance and the switches (irace's bound, with capping) is \
@@ -108,15 +110,13 @@ pub fn cost(args: &TargetRunnerArgs) -> Result<f64, CliError> {
             call.seed
         ))
     })?;
-    let id = MissionId::from_name(call.instance).map_err(|e| {
-        let hint = if call.instance.contains('/') {
-            "; set `trainInstancesDir = \"\"` in the scenario so that irace passes the instance \
-             file's names as written"
-        } else {
-            ""
-        };
-        CliError::usage(format!("instance (the fourth argument): {e}{hint}"))
-    })?;
+    let file = std::path::Path::new(call.instance);
+    let id = if call.instance.ends_with(".toml") && file.is_file() {
+        // A mission file as the instance: irace's instance directory of mission files.
+        super::options::mission_id(None, Some(file))?
+    } else {
+        instance_name(call.instance)?
+    };
     let duration = args
         .duration
         .unwrap_or_else(|| f64::from(id.default_duration_s()));
@@ -152,7 +152,29 @@ pub fn cost(args: &TargetRunnerArgs) -> Result<f64, CliError> {
             message: format!("the run's score is {score}, not a number irace can use"),
         });
     }
-    Ok(if score == 0.0 { 0.0 } else { -score })
+    // irace minimises: the cost is the negated score of a maximised mission, the score itself
+    // of a minimised one (SPC).
+    let minimised = sim_core::missions::ScoreRule::of(&key.mission).direction
+        == sim_core::missions::Direction::Minimise;
+    Ok(if score == 0.0 || minimised {
+        score + 0.0
+    } else {
+        -score
+    })
+}
+
+/// A built-in mission named as irace's instance; the error hints at the scenario setting that
+/// makes irace pass names as written.
+fn instance_name(instance: &str) -> Result<MissionId, CliError> {
+    MissionId::from_name(instance).map_err(|e| {
+        let hint = if instance.contains('/') {
+            "; set `trainInstancesDir = \"\"` in the scenario so that irace passes the instance \
+             file's names as written, or give mission files (`*.toml`)"
+        } else {
+            ""
+        };
+        CliError::usage(format!("instance (the fourth argument): {e}{hint}"))
+    })
 }
 
 #[cfg(test)]
@@ -236,6 +258,27 @@ mod tests {
         let score = evaluate(&key).unwrap().score;
         assert_eq!(c, if score == 0.0 { 0.0 } else { -score });
         assert_ne!(c.to_bits(), (-0.0f64).to_bits());
+    }
+
+    #[test]
+    fn a_minimised_mission_costs_its_score_and_a_mission_file_is_an_instance() {
+        let argv = |instance: &str| {
+            let owned: Vec<String> = ["--robots", "5", "--duration", "5", "1", "1", "9", instance]
+                .iter()
+                .map(|s| s.to_string())
+                .chain(["--nstates", "1", "--s0", "0", "--rwm0", "50"].map(String::from))
+                .collect();
+            let refs: Vec<&str> = owned.iter().map(String::as_str).collect();
+            parse(&refs).unwrap()
+        };
+        let spc = cost(&argv("spc")).unwrap();
+        assert!((0.0..=20.625).contains(&spc), "{spc}");
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("spc-copy.toml");
+        let text = MissionId::from_name("spc").unwrap().file_text().unwrap();
+        std::fs::write(&file, text.replace("name = \"spc\"", "name = \"spc-copy\"")).unwrap();
+        let copy = cost(&argv(file.to_str().unwrap())).unwrap();
+        assert_eq!(copy.to_bits(), spc.to_bits());
     }
 
     #[test]

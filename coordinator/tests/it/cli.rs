@@ -95,7 +95,11 @@ fn missions_lists_every_mission_as_text_and_json() {
     for m in list {
         assert!(!m["description"].as_str().unwrap().is_empty(), "{m}");
         let minimised = m["name"] == "spc";
-        assert_eq!(m["direction"], if minimised { "minimise" } else { "maximise" }, "{m}");
+        assert_eq!(
+            m["direction"],
+            if minimised { "minimise" } else { "maximise" },
+            "{m}"
+        );
     }
     // A mission's file, printed by --describe, is a valid --mission-file.
     let text = ok(&["missions", "--describe", "spc"]);
@@ -105,20 +109,45 @@ fn missions_lists_every_mission_as_text_and_json() {
     std::fs::write(&file, text.replace("name = \"spc\"", "name = \"my-spc\"")).unwrap();
     let path = file.to_str().unwrap();
     let mine = json(&ok(&[
-        "eval", "--mission-file", path, "--fsm", "--nstates 1 --s0 0 --rwm0 50", "--runs", "2",
-        "--duration", "5", "--json",
+        "eval",
+        "--mission-file",
+        path,
+        "--fsm",
+        "--nstates 1 --s0 0 --rwm0 50",
+        "--runs",
+        "2",
+        "--duration",
+        "5",
+        "--json",
     ]));
     let builtin = json(&ok(&[
-        "eval", "--mission", "spc", "--fsm", "--nstates 1 --s0 0 --rwm0 50", "--runs", "2",
-        "--duration", "5", "--json",
+        "eval",
+        "--mission",
+        "spc",
+        "--fsm",
+        "--nstates 1 --s0 0 --rwm0 50",
+        "--runs",
+        "2",
+        "--duration",
+        "5",
+        "--json",
     ]));
     assert_eq!(mine["mission"], "my-spc");
-    assert_eq!(mine["runs"], builtin["runs"], "the same definition scores the same");
+    assert_eq!(
+        mine["runs"], builtin["runs"],
+        "the same definition scores the same"
+    );
     // Training missions have no file; a broken file names its line.
     let e = bad_input(&["missions", "--describe", "stop"]);
     assert!(e.contains("no file"), "{e}");
     std::fs::write(&file, "format = \"arlequin-mission/1\"\nname = 3\n").unwrap();
-    let e = bad_input(&["eval", "--mission-file", path, "--fsm", "--nstates 1 --s0 0 --rwm0 50"]);
+    let e = bad_input(&[
+        "eval",
+        "--mission-file",
+        path,
+        "--fsm",
+        "--nstates 1 --s0 0 --rwm0 50",
+    ]);
     assert!(e.contains("line 2") && e.contains("name"), "{e}");
 }
 

@@ -3,6 +3,7 @@
 mod bench;
 mod cluster;
 mod experiment_remote;
+mod file_missions;
 mod liar_worker;
 mod liars;
 mod malformed;

@@ -13,8 +13,11 @@ use sim_core::{ControlSoftware, MissionId, MissionSpec, ModelParams};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MissionRecord {
-    /// The mission's command-line name (`foraging`, ...).
+    /// The mission's command-line name (`foraging`, ...; a mission file's own name).
     pub id: String,
+    /// A mission file's canonical text (absent for a built-in mission).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
     /// Number of robots.
     pub robots: u32,
     /// Run length in control steps.
@@ -33,6 +36,10 @@ impl MissionRecord {
         } = *m;
         Ok(MissionRecord {
             id: id.name().to_owned(),
+            file: match id {
+                MissionId::File(_) => id.file_text().map(str::to_owned),
+                _ => None,
+            },
             robots,
             ticks,
             arena_scale: finite(JobRecord::KIND, "arena_scale", arena_scale)?,
@@ -41,7 +48,12 @@ impl MissionRecord {
 
     fn to_spec(&self) -> Result<MissionSpec, StoreError> {
         Ok(MissionSpec {
-            id: MissionId::from_name(&self.id).map_err(|e| corrupt(JobRecord::KIND, e))?,
+            id: match &self.file {
+                Some(text) => sim_core::missions::data::register(text)
+                    .map(MissionId::File)
+                    .map_err(|e| corrupt(JobRecord::KIND, format!("mission file: {e}")))?,
+                None => MissionId::from_name(&self.id).map_err(|e| corrupt(JobRecord::KIND, e))?,
+            },
             robots: self.robots,
             ticks: self.ticks,
             arena_scale: self.arena_scale,
