@@ -76,6 +76,12 @@ pub fn bench_seed(rep: u64) -> u64 {
     derive_run_seed(Purpose::Bench.salt(), rep)
 }
 
+/// Generator `index` of `arlequin bench --service --simulated-workers`: the random PFSMs whose
+/// run times are measured (`index` below 2^32) and each simulated worker's delays (above).
+pub fn bench_rng(index: u64) -> Rng {
+    Rng::stream(Purpose::Bench.salt(), OPTIMIZER_STREAM, index)
+}
+
 /// The generator of random network `index` of behaviour `behaviour` in `modules evidence`.
 pub fn evidence_network_rng(seed: u64, behaviour: usize, index: usize) -> Rng {
     let index = Purpose::EvidenceRandomNetworks.salt() + (behaviour * 100_000 + index) as u64;
@@ -125,6 +131,10 @@ mod tests {
         }
         assert_eq!(eval_run_seed(5, 2), derive_run_seed(5, 2));
         assert_eq!(bench_seed(4), derive_run_seed(0xBE4C, 4));
+        assert_eq!(
+            first(bench_rng(6)),
+            first(Rng::stream(0xBE4C, Stream::Model, 6))
+        );
         assert_eq!(
             first(evidence_network_rng(1, 2, 3)),
             first(Rng::stream(1, Stream::Model, 0xBAD0 + 200_003))

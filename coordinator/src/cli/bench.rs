@@ -46,7 +46,8 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 200_000)]
     budget: u64,
     /// Measure the distributed service instead: the same design embedded and through local
-    /// workers, then the coordinator's capacity with instant workers.
+    /// workers, then the coordinator's capacity with instant workers (or, with
+    /// --simulated-workers, the coordinator under many simulated workers).
     #[arg(long, conflicts_with = "optimizer")]
     service: bool,
     /// Budget of the `--service` design (AGGREGATION-XOR, 20 robots, runs of --duration s).
@@ -67,6 +68,29 @@ pub struct BenchArgs {
     /// The `arlequin-worker` binary for `--service` [default: next to this binary].
     #[arg(long)]
     worker_bin: Option<std::path::PathBuf>,
+    /// Measure the coordinator under many simulated workers instead, once per number in the
+    /// list (e.g. 100,500,1000): that many gRPC connections of one slot each (in one child
+    /// process), each answering a run after a delay drawn from real run times measured first
+    /// (--calibration-runs runs of random Chocolate PFSMs, AGGREGATION-XOR, 20 robots,
+    /// --duration s), for four concurrent synthetic jobs of --rounds runs per worker through
+    /// the real Work service, dispatcher, engine and store. Reports throughput against the
+    /// ideal (workers / mean delay), dispatch latency, the coordinator's CPU and memory, and
+    /// store growth.
+    #[arg(long, requires = "service", value_delimiter = ',', num_args = 1..)]
+    simulated_workers: Vec<u32>,
+    /// Multiply the measured run times by this factor before drawing delays (below 1: faster
+    /// simulated workers, a harder push on the coordinator), 0.001 to 100.
+    #[arg(long, default_value_t = 1.0, requires = "simulated_workers")]
+    delay_scale: f64,
+    /// Real runs timed for the simulated workers' delays.
+    #[arg(long, default_value_t = 30, requires = "simulated_workers")]
+    calibration_runs: u32,
+    /// Runs per simulated worker in each `--simulated-workers` measurement.
+    #[arg(long, default_value_t = 200, requires = "simulated_workers")]
+    rounds: u32,
+    /// Internal: run the simulated workers described by this plan file.
+    #[arg(long, hide = true)]
+    simulated_worker_plan: Option<std::path::PathBuf>,
 }
 
 /// One measured configuration.
@@ -85,10 +109,23 @@ pub struct Row {
     ns_per_robot_step: f64,
 }
 
+impl BenchArgs {
+    /// Whether this is `--simulated-workers` or its child process.
+    pub fn simulates_workers(&self) -> bool {
+        !self.simulated_workers.is_empty() || self.simulated_worker_plan.is_some()
+    }
+}
+
 /// Runs the command.
 pub fn run(args: BenchArgs) -> Result<(), CliError> {
     if args.optimizer {
         return super::bench_design::run(args.budget, args.json);
+    }
+    if let Some(plan) = &args.simulated_worker_plan {
+        return super::bench_swarm_worker::run(plan);
+    }
+    if !args.simulated_workers.is_empty() {
+        return simulated(&args);
     }
     if args.service {
         if args.workers == 0 {
@@ -215,4 +252,43 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// Checks the `--simulated-workers` flags and runs that measurement.
+fn simulated(args: &BenchArgs) -> Result<(), CliError> {
+    if let Some(n) = args
+        .simulated_workers
+        .iter()
+        .find(|n| !(1..=20_000).contains(*n))
+    {
+        return Err(CliError::usage(format!(
+            "--simulated-workers {n}: each number must be 1 to 20000"
+        )));
+    }
+    if !(0.001..=100.0).contains(&args.delay_scale) {
+        return Err(CliError::usage(format!(
+            "--delay-scale {}: allowed 0.001 to 100",
+            args.delay_scale
+        )));
+    }
+    if !(1..=1000).contains(&args.calibration_runs) {
+        return Err(CliError::usage("--calibration-runs: allowed 1 to 1000"));
+    }
+    if !(1..=10_000).contains(&args.rounds) {
+        return Err(CliError::usage("--rounds: allowed 1 to 10000"));
+    }
+    if args.duration == 0 || args.duration > MAX_DURATION_S {
+        return Err(CliError::usage(format!(
+            "--duration {}: allowed 1..={MAX_DURATION_S} s",
+            args.duration
+        )));
+    }
+    super::bench_swarm::run(&super::bench_swarm::Settings {
+        levels: args.simulated_workers.clone(),
+        delay_scale: args.delay_scale,
+        calibration_runs: args.calibration_runs,
+        rounds: args.rounds,
+        duration_s: args.duration,
+        json: args.json,
+    })
 }

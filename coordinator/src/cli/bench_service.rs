@@ -71,7 +71,7 @@ fn median(v: Vec<f64>) -> Option<f64> {
     (!v.is_empty()).then(|| coordinator::stats::median(&v))
 }
 
-fn fail(message: impl std::fmt::Display) -> CliError {
+pub(super) fn fail(message: impl std::fmt::Display) -> CliError {
     CliError {
         code: 1,
         message: message.to_string(),
@@ -79,7 +79,7 @@ fn fail(message: impl std::fmt::Display) -> CliError {
 }
 
 /// Kills the worker processes when dropped.
-struct Workers(Vec<Child>);
+pub(super) struct Workers(pub(super) Vec<Child>);
 
 impl Drop for Workers {
     fn drop(&mut self) {
@@ -206,7 +206,7 @@ pub fn run(settings: &Settings) -> Result<(), CliError> {
     Ok(())
 }
 
-fn temp_dir(what: &str) -> PathBuf {
+pub(super) fn temp_dir(what: &str) -> PathBuf {
     std::env::temp_dir().join(format!("arlequin-bench-{what}-{}", std::process::id()))
 }
 
@@ -294,12 +294,12 @@ async fn service_design(
 }
 
 /// A synthetic optimizer: `batches` batches of `size` runs of one PFSM on fresh seeds.
-struct SeedSweep {
-    control: ControlSoftware,
-    first_seed: u64,
-    size: u64,
-    batches: u64,
-    asked: u64,
+pub(super) struct SeedSweep {
+    pub(super) control: ControlSoftware,
+    pub(super) first_seed: u64,
+    pub(super) size: u64,
+    pub(super) batches: u64,
+    pub(super) asked: u64,
 }
 
 impl Optimizer for SeedSweep {
@@ -343,7 +343,7 @@ impl Optimizer for SeedSweep {
 
 /// Concurrent synthetic jobs of the capacity measurement: a coordinator runs one engine task
 /// per job, so several jobs record in parallel, as in a real deployment.
-const CAPACITY_JOBS: u64 = 4;
+pub(super) const CAPACITY_JOBS: u64 = 4;
 
 async fn capacity(bin: &Path, workers: u32) -> Result<(u64, f64, u64), CliError> {
     use proto::v1::work_server::WorkServer;

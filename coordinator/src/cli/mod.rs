@@ -4,6 +4,8 @@
 mod bench;
 mod bench_design;
 mod bench_service;
+mod bench_swarm;
+mod bench_swarm_worker;
 mod client;
 mod design;
 mod eval;
@@ -82,6 +84,10 @@ pub fn main() -> ExitCode {
     init_tracing(match cli.command {
         Command::Serve(_) => "info",
         Command::TargetRunner(_) => "error",
+        // Hundreds of simulated workers leave at the end of each measurement: one warning each.
+        Command::Bench(ref b) if b.simulates_workers() => {
+            "warn,progress=info,coordinator::service::dispatch=error"
+        }
         // The periodic progress lines of a bar that stderr cannot show.
         _ => "warn,progress=info",
     });
