@@ -72,8 +72,8 @@ pub struct BenchArgs {
     /// list (e.g. 100,500,1000): that many gRPC connections of one slot each (in one child
     /// process), each answering a run after a delay drawn from real run times measured first
     /// (--calibration-runs runs of random Chocolate PFSMs, AGGREGATION-XOR, 20 robots,
-    /// --duration s), for four concurrent synthetic jobs of --rounds runs per worker through
-    /// the real Work service, dispatcher, engine and store. Reports throughput against the
+    /// --duration s), for four concurrent synthetic jobs (batches of one run per worker, --rounds
+    /// runs per worker in all) through the real Work service, dispatcher, engine and store. Reports throughput against the
     /// ideal (workers / mean delay), dispatch latency, the coordinator's CPU and memory, and
     /// store growth.
     #[arg(long, requires = "service", value_delimiter = ',', num_args = 1..)]
@@ -85,7 +85,8 @@ pub struct BenchArgs {
     /// Real runs timed for the simulated workers' delays.
     #[arg(long, default_value_t = 30, requires = "simulated_workers")]
     calibration_runs: u32,
-    /// Runs per simulated worker in each `--simulated-workers` measurement.
+    /// Runs per simulated worker in each `--simulated-workers` measurement (rounded up to a
+    /// multiple of 4: each of the four jobs asks rounds / 4 batches of one run per worker).
     #[arg(long, default_value_t = 200, requires = "simulated_workers")]
     rounds: u32,
     /// Internal: run the simulated workers described by this plan file.

@@ -11,7 +11,7 @@
 use super::CliError;
 use super::bench_design::dir_size;
 use super::bench_service::{CAPACITY_JOBS, SeedSweep, Workers, fail, temp_dir};
-use super::bench_swarm_worker::{Plan, Summary};
+use super::bench_swarm_worker::{Plan, Summary, cpu_s, load_average, open_files_limit, rss_mb};
 use coordinator::engine::{self, JobSpec};
 use coordinator::methods::{MethodOptions, RacingJobOptions};
 use coordinator::service::dispatch::{DispatchConfig, Dispatcher, RemoteEvaluator};
@@ -66,6 +66,12 @@ pub struct Level {
     dispatch_gap_p99_ms: f64,
     /// Coordinator process CPU time over wall time (2 = both cores of this machine).
     coordinator_cpu_cores: f64,
+    /// Coordinator CPU time per completed run, microseconds.
+    coordinator_cpu_us_per_run: f64,
+    /// The simulated workers' process CPU time over the measurement's wall time.
+    simulated_workers_cpu_cores: f64,
+    /// The machine's load average over 1 minute when the measurement started.
+    load_average: f64,
     /// Largest coordinator resident memory seen (VmRSS), MB.
     coordinator_rss_mb: f64,
     store_bytes_per_1000_evaluations: f64,
@@ -91,32 +97,6 @@ pub struct SwarmBench {
 /// Open files each connection needs in each process, and a margin for everything else.
 const FILES_PER_WORKER: u64 = 1;
 const FILES_MARGIN: u64 = 256;
-
-/// The soft limit on open files (Linux `/proc/self/limits`); `None` if unknown or unlimited.
-fn open_files_limit() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/self/limits").ok()?;
-    let line = text.lines().find(|l| l.starts_with("Max open files"))?;
-    line.split_whitespace().nth(3)?.parse().ok()
-}
-
-/// Resident memory of this process, MB (Linux `/proc/self/status`, 0 elsewhere).
-fn rss_mb() -> f64 {
-    let text = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    text.lines()
-        .find_map(|l| l.strip_prefix("VmRSS:"))
-        .and_then(|v| v.split_whitespace().next()?.parse::<f64>().ok())
-        .map_or(0.0, |kb| kb / 1024.0)
-}
-
-/// CPU time (user + system) of this process, s (Linux `/proc/self/stat`, in 1/100 s).
-fn cpu_s() -> f64 {
-    let text = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the command name (which may hold spaces) start at the state, field 3.
-    let rest = text.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (ticks(11) + ticks(12)) / 100.0
-}
 
 /// Runs the measurement.
 pub fn run(s: &Settings) -> Result<(), CliError> {
@@ -145,7 +125,8 @@ pub fn run(s: &Settings) -> Result<(), CliError> {
         .map_err(fail)?;
     let mut levels = Vec::new();
     for &n in &s.levels {
-        let runs = u64::from(n) * u64::from(s.rounds);
+        // Four jobs of rounds / 4 batches of n runs.
+        let runs = CAPACITY_JOBS * u64::from(n) * u64::from(s.rounds.div_ceil(4));
         let level = runtime.block_on(measure(&exe, n, runs, &delays_us, mean_delay))?;
         if !s.json {
             print_level(&level);
@@ -184,7 +165,7 @@ pub fn run(s: &Settings) -> Result<(), CliError> {
 
 fn print_level(l: &Level) {
     println!(
-        "{} simulated workers: {} runs in {:.1} s, {:.0} runs/s of an ideal {:.0} ({:.1} %; slots busy {:.1} % of the time, held {:.1} ms a run); dispatch gap median {:.2} ms, p99 {:.2} ms; coordinator {:.2} cores, {:.0} MB; store {:.0} kB per 1000 evaluations",
+        "{} simulated workers: {} runs in {:.1} s, {:.0} runs/s of an ideal {:.0} ({:.1} %; slots busy {:.1} % of the time, held {:.1} ms a run); dispatch gap median {:.2} ms, p99 {:.2} ms; coordinator {:.2} cores ({:.0} us a run), {:.0} MB; simulated workers {:.2} cores; load {:.1}; store {:.0} kB per 1000 evaluations",
         l.workers,
         l.runs,
         l.wall_s,
@@ -196,7 +177,10 @@ fn print_level(l: &Level) {
         l.dispatch_gap_median_ms,
         l.dispatch_gap_p99_ms,
         l.coordinator_cpu_cores,
+        l.coordinator_cpu_us_per_run,
         l.coordinator_rss_mb,
+        l.simulated_workers_cpu_cores,
+        l.load_average,
         l.store_bytes_per_1000_evaluations / 1e3
     );
 }
@@ -300,25 +284,27 @@ async fn measure(
     let bar = super::progress::bar(runs, super::progress::RUNS, "simulated workers");
     bar.set_message(format!("{n} simulated workers"));
     let fsm = parse_config("--nstates 1 --s0 1").map_err(fail)?;
+    let load_average = load_average();
     let (cpu0, started) = (cpu_s(), Instant::now());
     let mut jobs = Vec::new();
+    // Each job asks batches of n runs (one per worker), as a design asks a race step at a
+    // time: at most 4 n runs are queued, and each job waits for its batch's slowest run while
+    // the other jobs keep the slots busy.
+    let batches = runs / (CAPACITY_JOBS * u64::from(n));
     for j in 0..CAPACITY_JOBS {
-        let size = runs / CAPACITY_JOBS + u64::from(j < runs % CAPACITY_JOBS);
         let spec = JobSpec {
             options: MethodOptions::Chocolate(RacingJobOptions::default()),
             mission: MissionSpec::new(MissionId::AggregationXor),
             model: ModelParams::DESIGN,
-            budget: size,
+            budget: batches * u64::from(n),
             seed: j,
         };
         let job = store.create_job(&spec).map_err(fail)?;
-        // One batch per job: the whole job's runs are queued at once, so that the slots are
-        // limited by the coordinator, not by the barrier between a job's batches.
         let optimizer = SeedSweep {
             control: ControlSoftware::Fsm(fsm.clone()),
             first_seed: j << 40,
-            size,
-            batches: 1,
+            size: u64::from(n),
+            batches,
             asked: 0,
         };
         let evaluator = RemoteEvaluator::new(Arc::clone(&dispatcher), job);
@@ -387,6 +373,9 @@ async fn measure(
         dispatch_gap_median_ms: summary.gap_median_ms,
         dispatch_gap_p99_ms: summary.gap_p99_ms,
         coordinator_cpu_cores: cpu / wall,
+        coordinator_cpu_us_per_run: cpu * 1e6 / evaluated.max(1) as f64,
+        simulated_workers_cpu_cores: summary.cpu_s / wall,
+        load_average,
         coordinator_rss_mb: rss,
         store_bytes_per_1000_evaluations: bytes as f64 * 1e3 / evaluated.max(1) as f64,
         requeued: stats.requeued,

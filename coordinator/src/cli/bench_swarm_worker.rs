@@ -4,7 +4,8 @@
 //! times, with an evaluation the coordinator accepts (the mission's ticks, this build's model
 //! version, a score the mission admits: `ScoreRule::pseudo_score`, as `arlequin-worker
 //! --trivial` does). It measures each slot's idle gap, from a result sent to the next task
-//! received, and prints one JSON summary when every stream has ended.
+//! received, and prints one JSON summary when every stream has ended. The readings of
+//! `/proc` that both processes report (CPU time, memory, limits, load) are here too.
 
 use super::CliError;
 use super::bench_service::fail;
@@ -47,6 +48,8 @@ pub struct Summary {
     /// Mean time a task was held, from received to answered (the drawn delay plus the
     /// timer's overshoot), ms.
     pub hold_mean_ms: f64,
+    /// CPU time of this process (user + system) over its life, s.
+    pub cpu_s: f64,
     /// Sessions that failed other than by the coordinator's shutdown, with why (first few).
     pub errors: Vec<String>,
 }
@@ -66,7 +69,8 @@ pub fn run(plan: &Path) -> Result<(), CliError> {
         .enable_all()
         .build()
         .map_err(fail)?;
-    let summary = runtime.block_on(all(plan));
+    let mut summary = runtime.block_on(all(plan));
+    summary.cpu_s = cpu_s();
     println!("{}", serde_json::to_string(&summary).map_err(fail)?);
     Ok(())
 }
@@ -223,4 +227,38 @@ async fn session(url: &str, index: u32, delays: &[u64], c: &mut Connection) -> R
             }
         }
     }
+}
+
+/// The soft limit on open files (Linux `/proc/self/limits`); `None` if unknown or unlimited.
+pub(super) fn open_files_limit() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = text.lines().find(|l| l.starts_with("Max open files"))?;
+    line.split_whitespace().nth(3)?.parse().ok()
+}
+
+/// Resident memory of this process, MB (Linux `/proc/self/status`, 0 elsewhere).
+pub(super) fn rss_mb() -> f64 {
+    let text = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    text.lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(0.0, |kb| kb / 1024.0)
+}
+
+/// CPU time (user + system) of this process, s (Linux `/proc/self/stat`, in 1/100 s).
+pub(super) fn cpu_s() -> f64 {
+    let text = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the command name (which may hold spaces) start at the state, field 3.
+    let rest = text.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+/// The machine's load average over one minute (Linux `/proc/loadavg`, NaN elsewhere).
+pub(super) fn load_average() -> f64 {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().next()?.parse().ok())
+        .unwrap_or(f64::NAN)
 }

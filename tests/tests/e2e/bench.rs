@@ -1,5 +1,6 @@
 //! `arlequin bench --optimizer` and `arlequin bench --service` at small sizes: each runs to its
-//! end and reports what it measured, and the service's design equals the embedded one.
+//! end and reports what it measured, and the service's design equals the embedded one; the
+//! `--simulated-workers` mode completes every run and refuses bad flags.
 
 use std::process::Command;
 
@@ -61,4 +62,62 @@ fn the_service_bench_designs_the_same_and_measures_its_capacity() {
         assert!(r[key].as_f64().is_some_and(|v| v > 0.0), "{key}: {r}");
     }
     assert_eq!(r["capacity_runs"], 200_000);
+}
+
+#[test]
+fn the_simulated_workers_bench_completes_every_run() {
+    let r = bench(&[
+        "--service",
+        "--simulated-workers",
+        "5",
+        "--calibration-runs",
+        "3",
+        "--duration",
+        "10",
+        "--rounds",
+        "60",
+        "--delay-scale",
+        "0.1",
+    ]);
+    assert_eq!(r["calibration_runs"], 3, "{r}");
+    assert!(r["mean_delay_ms"].as_f64().is_some_and(|v| v > 0.0), "{r}");
+    let levels = r["levels"].as_array().expect("levels");
+    assert_eq!(levels.len(), 1, "{r}");
+    let level = &levels[0];
+    assert_eq!(level["workers"], 5, "{r}");
+    // Four jobs of 60 / 4 batches of one run per worker.
+    assert_eq!(level["runs"], 300, "{r}");
+    for key in [
+        "runs_per_s",
+        "ideal_runs_per_s",
+        "efficiency",
+        "mean_hold_ms",
+        "coordinator_rss_mb",
+        "store_bytes_per_1000_evaluations",
+    ] {
+        assert!(level[key].as_f64().is_some_and(|v| v > 0.0), "{key}: {r}");
+    }
+    for key in ["dispatch_gap_median_ms", "dispatch_gap_p99_ms"] {
+        assert!(level[key].as_f64().is_some_and(|v| v >= 0.0), "{key}: {r}");
+    }
+}
+
+#[test]
+fn the_simulated_workers_bench_refuses_bad_flags() {
+    for (args, needle) in [
+        (&["--simulated-workers", "0"][..], "--simulated-workers 0"),
+        (
+            &["--simulated-workers", "5", "--delay-scale", "0"][..],
+            "--delay-scale",
+        ),
+    ] {
+        let out = Command::new(tests::arlequin_bin())
+            .args(["bench", "--service"])
+            .args(args)
+            .output()
+            .expect("arlequin runs");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
 }
