@@ -379,7 +379,7 @@ impl MissionKind {
     /// built-in mission file that does not parse (a defect the tests rule out).
     pub fn new(spec: &MissionSpec, seed: u64) -> Result<MissionKind, String> {
         if let Some(def) = spec.id.def()? {
-            return Ok(MissionKind::Data(DataMission::new(def, spec, seed)));
+            return Ok(MissionKind::Data(DataMission::shared(def, spec, seed)));
         }
         Ok(match spec.id {
             MissionId::Exploration => MissionKind::Exploration(Exploration::new(spec)),

@@ -240,8 +240,6 @@ pub fn check_geometry(d: &MissionDef, robots: u32, scale: f64) -> Result<(), Str
         )
     };
     // Points a robot centre can occupy: inside the enclosing walls and off every wall.
-    let enclosing =
-        arena.placement_walls - d.arena.boxes.iter().filter(|b| !b.after_placement).count();
     let inside = |p: DVec2| -> bool {
         match &d.arena.walls {
             Walls::Dodecagon { .. } => (0..12).all(|k| {
@@ -257,7 +255,6 @@ pub fn check_geometry(d: &MissionDef, robots: u32, scale: f64) -> Result<(), Str
             .contains(p),
         }
     };
-    let _ = enclosing;
     let free: Vec<bool> = (0..side * side)
         .map(|k| {
             let p = at(k % side, k / side);
@@ -331,12 +328,12 @@ pub fn check_geometry(d: &MissionDef, robots: u32, scale: f64) -> Result<(), Str
     };
     let mut placeable = 0usize;
     let mut parts_reached = std::collections::BTreeSet::new();
-    for c in 0..side * side {
+    for (c, &in_part) in part.iter().enumerate() {
         let p = at(c % side, c / side);
         if in_placement(p) && inside(p) && !arena.overlaps_placement_wall(p) {
             placeable += 1;
-            if part[c] != usize::MAX {
-                parts_reached.insert(part[c]);
+            if in_part != usize::MAX {
+                parts_reached.insert(in_part);
             }
         }
     }

@@ -11,6 +11,7 @@
 
 mod builtin;
 mod check;
+mod floor;
 pub mod region;
 pub mod registry;
 mod runtime;

@@ -1,6 +1,7 @@
 //! A mission file's loop functions: [`DataMission`] builds the arena, floor and score terms of a
 //! [`MissionDef`] scaled for a run, keeps the per-step state of its terms, and scores the run.
 
+use super::region::Area;
 use super::terms::{self, Deliveries, Term};
 use super::{MissionDef, PlacementDef, Walls};
 use crate::arena::{Arena, Light, Placement};
@@ -9,7 +10,7 @@ use crate::missions::{Mission, MissionSpec};
 use crate::rng::{Rng, Stream};
 use crate::world::World;
 use glam::{DVec2, DVec3};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// A term's running state.
 #[derive(Debug, Clone)]
@@ -22,13 +23,24 @@ enum TermState {
     Deliveries(Deliveries),
 }
 
+/// The regions a term reads after every step, prepared for the hot path.
+#[derive(Debug)]
+enum StepAreas {
+    /// None (the term is computed at the end).
+    None,
+    /// Where robots count.
+    Count(Area),
+    /// Sources and nest.
+    Deliveries(Vec<Area>, Area),
+}
+
 /// The floor and terms of a definition, scaled for a run (shared by the runs of one spec).
 #[derive(Debug)]
 struct Scaled {
+    floor: super::floor::Floor,
     arena: Arena,
-    patches: Vec<(super::Region, f64)>,
-    default_grey: f64,
     terms: Vec<Term>,
+    step_areas: Vec<StepAreas>,
     offset: f64,
 }
 
@@ -44,9 +56,41 @@ impl DataMission {
     /// The mission `def` for the run `spec` with seed `seed` (the seed gives the stream of the
     /// terms that sample points at the end).
     pub fn new(def: &MissionDef, spec: &MissionSpec, seed: u64) -> DataMission {
-        let s = spec.arena_scale;
-        let terms: Vec<Term> = def.score.terms.iter().map(|t| scale_term(t, s)).collect();
-        let state = terms
+        Self::with(
+            Arc::new(Scaled::new(def, spec.arena_scale)),
+            def,
+            spec,
+            seed,
+        )
+    }
+
+    /// [`DataMission::new`] for a definition that lives as long as the process (built-in and
+    /// registered files): its scaled geometry and floor index are built once per arena scale
+    /// and shared by every run (they are read-only), not rebuilt per run.
+    pub fn shared(def: &'static MissionDef, spec: &MissionSpec, seed: u64) -> DataMission {
+        type Cache = Vec<(usize, u64, Arc<Scaled>)>;
+        static CACHE: Mutex<Cache> = Mutex::new(Vec::new());
+        let key = (std::ptr::from_ref(def) as usize, spec.arena_scale.to_bits());
+        let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+        let scaled = match cache.iter().find(|(d, s, _)| (*d, *s) == key) {
+            Some((_, _, scaled)) => Arc::clone(scaled),
+            None => {
+                let scaled = Arc::new(Scaled::new(def, spec.arena_scale));
+                if cache.len() >= 64 {
+                    cache.remove(0);
+                }
+                cache.push((key.0, key.1, Arc::clone(&scaled)));
+                scaled
+            }
+        };
+        drop(cache);
+        Self::with(scaled, def, spec, seed)
+    }
+
+    fn with(scaled: Arc<Scaled>, def: &MissionDef, spec: &MissionSpec, seed: u64) -> DataMission {
+        let state = def
+            .score
+            .terms
             .iter()
             .map(|t| match t {
                 Term::RobotsInRegionPerStep { .. } => TermState::Steps(0),
@@ -56,22 +100,42 @@ impl DataMission {
                 _ => TermState::AtEnd,
             })
             .collect();
-        let scaled = Scaled {
-            arena: arena(def, s),
-            patches: def
-                .floor
-                .patches
-                .iter()
-                .map(|p| (p.region.scaled(s), p.colour.grey()))
-                .collect(),
-            default_grey: def.floor.default.grey(),
-            terms,
-            offset: def.score.offset,
-        };
         DataMission {
-            scaled: Arc::new(scaled),
+            scaled,
             state,
             seed,
+        }
+    }
+}
+
+impl Scaled {
+    fn new(def: &MissionDef, s: f64) -> Scaled {
+        let terms: Vec<Term> = def.score.terms.iter().map(|t| scale_term(t, s)).collect();
+        let arena = arena(def, s);
+        let patches: Vec<(super::Region, f64)> = def
+            .floor
+            .patches
+            .iter()
+            .map(|p| (p.region.scaled(s), p.colour.grey()))
+            .collect();
+        Scaled {
+            floor: super::floor::Floor::new(&patches, def.floor.default.grey(), arena.extent, s),
+            arena,
+            step_areas: terms
+                .iter()
+                .map(|t| match t {
+                    Term::RobotsInRegionPerStep { region, .. } => {
+                        StepAreas::Count(region.compile())
+                    }
+                    Term::Deliveries { sources, nest, .. } => StepAreas::Deliveries(
+                        sources.iter().map(|r| r.compile()).collect(),
+                        nest.compile(),
+                    ),
+                    _ => StepAreas::None,
+                })
+                .collect(),
+            terms,
+            offset: def.score.offset,
         }
     }
 }
@@ -219,21 +283,16 @@ impl Mission for DataMission {
 
     #[inline]
     fn floor(&self, p: DVec2) -> f64 {
-        for (region, grey) in &self.scaled.patches {
-            if region.contains(p) {
-                return *grey;
-            }
-        }
-        self.scaled.default_grey
+        self.scaled.floor.grey(p)
     }
 
     fn post_step(&mut self, world: &World) {
-        for (term, state) in self.scaled.terms.iter().zip(self.state.iter_mut()) {
-            match (term, state) {
-                (Term::RobotsInRegionPerStep { region, .. }, TermState::Steps(sum)) => {
-                    *sum += terms::count_in(region, &world.pos) as u64;
+        for (areas, state) in self.scaled.step_areas.iter().zip(self.state.iter_mut()) {
+            match (areas, state) {
+                (StepAreas::Count(area), TermState::Steps(sum)) => {
+                    *sum += terms::count_in(area, &world.pos) as u64;
                 }
-                (Term::Deliveries { sources, nest, .. }, TermState::Deliveries(d)) => {
+                (StepAreas::Deliveries(sources, nest), TermState::Deliveries(d)) => {
                     d.step(sources, nest, &world.pos);
                 }
                 _ => {}

@@ -2,7 +2,7 @@
 //! positions (at the end of the run, or at every step); a mission's score is `offset + sum of
 //! weight x term`. The functions take plain positions, so their tests use hand-made layouts.
 
-use super::region::{Region, v};
+use super::region::{Contains, Region, v};
 use crate::rng::Rng;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -143,12 +143,12 @@ impl Term {
 }
 
 /// Robots whose centre lies in `region`.
-pub fn count_in(region: &Region, pos: &[DVec2]) -> usize {
+pub fn count_in<R: Contains>(region: &R, pos: &[DVec2]) -> usize {
     pos.iter().filter(|p| region.contains(**p)).count()
 }
 
 /// The largest of the counts of robots in each region (a robot in two regions counts in both).
-pub fn fuller_count(regions: &[Region], pos: &[DVec2]) -> usize {
+pub fn fuller_count<R: Contains>(regions: &[R], pos: &[DVec2]) -> usize {
     regions.iter().map(|r| count_in(r, pos)).max().unwrap_or(0)
 }
 
@@ -172,7 +172,7 @@ impl Deliveries {
 
     /// One step: a robot in a source loads; else a robot in the nest delivers if loaded and
     /// unloads.
-    pub fn step(&mut self, sources: &[Region], nest: &Region, pos: &[DVec2]) {
+    pub fn step<R: Contains>(&mut self, sources: &[R], nest: &R, pos: &[DVec2]) {
         for (p, carrying) in pos.iter().zip(self.carrying.iter_mut()) {
             if sources.iter().any(|s| s.contains(*p)) {
                 *carrying = true;
