@@ -5,7 +5,8 @@
 //! contains the point, exactly as testing every patch: the lists only leave out patches that
 //! cannot contain any point of the cell.
 
-use super::region::{Area, Contains, Region};
+use super::area::Area;
+use super::region::{Contains, Region};
 use glam::DVec2;
 
 /// Side of a cell, m (at arena scale 1; it scales with the arena).

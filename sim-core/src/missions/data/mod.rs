@@ -9,6 +9,7 @@
 //! and `print(parse(print(d))) == print(d)` (property-tested). Two files that differ only in
 //! comments, layout or omitted defaults have the same canonical text.
 
+pub mod area;
 mod builtin;
 mod check;
 mod floor;

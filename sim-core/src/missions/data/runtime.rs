@@ -1,7 +1,7 @@
 //! A mission file's loop functions: [`DataMission`] builds the arena, floor and score terms of a
 //! [`MissionDef`] scaled for a run, keeps the per-step state of its terms, and scores the run.
 
-use super::region::Area;
+use super::area::Area;
 use super::terms::{self, Deliveries, Term};
 use super::{MissionDef, PlacementDef, Walls};
 use crate::arena::{Arena, Light, Placement};
