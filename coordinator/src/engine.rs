@@ -11,7 +11,7 @@
 //! [`FLUSH_INTERVAL`] and at the end of each batch. A result is durable once flushed; one lost
 //! before that is simply computed again after a restart.
 
-use crate::evaluator::{EvalResult, Evaluator, EvaluatorError};
+use crate::evaluator::{EvalResult, Evaluator, EvaluatorError, Origin};
 use crate::methods::{Method, MethodOptions};
 use crate::optimizer::{Ask, DesignResult, Optimizer, Progress, Task};
 use crate::store::keys::KeyTemplate;
@@ -354,7 +354,7 @@ impl<P: FnMut(&Progress)> Recorder<'_, P> {
     /// Returns the number of distinct keys recorded. Every valid result received is written
     /// and flushed before returning, even on error.
     async fn run(mut self, mut rx: UnboundedReceiver<EvalResult>) -> Result<u64, EngineError> {
-        let mut pending: Vec<(StoredKey, Evaluation)> = Vec::new();
+        let mut pending: Vec<(StoredKey, Evaluation, Origin)> = Vec::new();
         let mut received = vec![false; self.missing.len()];
         let mut count = 0;
         let mut last_commit = Instant::now();
@@ -371,7 +371,7 @@ impl<P: FnMut(&Progress)> Recorder<'_, P> {
                     }
                 }
             };
-            let Some((i, result)) = next else {
+            let Some((i, result, origin)) = next else {
                 break Ok(());
             };
             let Some(m) = self.missing.get(i) else {
@@ -391,7 +391,7 @@ impl<P: FnMut(&Progress)> Recorder<'_, P> {
             for &t in &m.tasks {
                 self.scores[t] = Some(evaluation.score);
             }
-            pending.push((m.stored.clone(), evaluation));
+            pending.push((m.stored.clone(), evaluation, origin));
             if last_commit.elapsed() >= FLUSH_INTERVAL {
                 self.commit(&mut pending).await?;
                 last_commit = Instant::now();
@@ -405,12 +405,12 @@ impl<P: FnMut(&Progress)> Recorder<'_, P> {
     /// Writes and flushes the pending results, then reports progress.
     async fn commit(
         &mut self,
-        pending: &mut Vec<(StoredKey, Evaluation)>,
+        pending: &mut Vec<(StoredKey, Evaluation, Origin)>,
     ) -> Result<(), EngineError> {
         if pending.is_empty() {
             return Ok(());
         }
-        self.store.put_evaluations(self.job, pending)?;
+        self.store.put_attributed(self.job, pending)?;
         self.store.flush_async().await?;
         pending.clear();
         let answered = self.scores.iter().filter(|s| s.is_some()).count() as u64;

@@ -52,6 +52,22 @@ pub struct ServeArgs {
     /// A worker silent for this many seconds is dropped and its runs re-queued.
     #[arg(long, default_value_t = 10.0)]
     worker_timeout: f64,
+    /// Share of the workers' results verified by re-execution, in [0, 1]: a worker's first
+    /// result and then every ceil(1/F)-th one (0: off, 1: every result); results are held
+    /// until a later result of the same worker is verified.
+    #[arg(long, default_value_t = 0.01)]
+    verify_fraction: f64,
+}
+
+/// Checks a `--verify-fraction` value.
+pub fn verify_fraction(v: f64) -> Result<f64, CliError> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(CliError::usage(format!(
+            "--verify-fraction {v}: must be a number from 0 (off) to 1 (every result)"
+        )))
+    }
 }
 
 /// Runs `arlequin serve`.
@@ -82,6 +98,11 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
     config.max_message_bytes = args.max_message_bytes;
     config.dispatch.min_lease = seconds("min-lease", args.min_lease)?;
     config.dispatch.worker_timeout = seconds("worker-timeout", args.worker_timeout)?;
+    config.dispatch.verify_fraction = verify_fraction(args.verify_fraction)?;
+    tracing::info!(
+        verify_fraction = config.dispatch.verify_fraction,
+        "verification by re-execution"
+    );
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()

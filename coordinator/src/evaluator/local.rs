@@ -1,7 +1,7 @@
 //! The in-process evaluator: `sim_core::evaluate` on a dedicated rayon pool, never on the
 //! async executor's threads.
 
-use super::{Evaluator, EvaluatorError, ResultSender};
+use super::{Evaluator, EvaluatorError, Origin, ResultSender};
 use rayon::prelude::*;
 use sim_core::EvalKey;
 use std::future::Future;
@@ -50,7 +50,7 @@ impl Evaluator for LocalEvaluator {
                         .for_each_with(results, |tx, (i, key)| {
                             if !tx.is_closed() {
                                 // A send fails only if the engine stopped listening.
-                                let _ = tx.send((i, sim_core::evaluate(&key)));
+                                let _ = tx.send((i, sim_core::evaluate(&key), Origin::Local));
                             }
                         });
                 }));

@@ -15,8 +15,30 @@ use sim_core::{EvalError, EvalKey, Evaluation};
 use std::future::Future;
 use tokio::sync::mpsc::UnboundedSender;
 
-/// One result: the index of its key in the batch, and the evaluation.
-pub type EvalResult = (usize, Result<Evaluation, EvalError>);
+/// One result: the index of its key in the batch, the evaluation, and who produced it.
+pub type EvalResult = (usize, Result<Evaluation, EvalError>, Origin);
+
+/// The provenance name of the evaluations made in this process.
+pub const LOCAL_ORIGIN: &str = "local";
+
+/// Who produced an evaluation; the store records it as the evaluation's provenance.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Origin {
+    /// This process: the embedded engine, or a coordinator evaluating a key itself.
+    Local,
+    /// A worker of the service, by the name from its hello.
+    Worker(String),
+}
+
+impl Origin {
+    /// The name recorded in the store: [`LOCAL_ORIGIN`], or the worker's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Origin::Local => LOCAL_ORIGIN,
+            Origin::Worker(name) => name,
+        }
+    }
+}
 
 /// Where an evaluator sends its results.
 pub type ResultSender = UnboundedSender<EvalResult>;

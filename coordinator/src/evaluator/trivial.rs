@@ -3,7 +3,7 @@
 //! admits: `ScoreRule::pseudo_score`) instead of
 //! simulating, so everything left in the run time is optimizer, engine and store.
 
-use super::{Evaluator, EvaluatorError, ResultSender};
+use super::{Evaluator, EvaluatorError, Origin, ResultSender};
 use crate::store::StoredKey;
 use sim_core::{EvalKey, Evaluation, MODEL_VERSION};
 
@@ -38,7 +38,7 @@ impl Evaluator for TrivialEvaluator {
                 model_version: MODEL_VERSION,
                 diagnostics: Default::default(),
             };
-            let _ = results.send((i, Ok(e)));
+            let _ = results.send((i, Ok(e), Origin::Local));
         }
         Ok(())
     }

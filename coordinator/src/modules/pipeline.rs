@@ -390,7 +390,7 @@ async fn reevaluate<E: Evaluator>(
         let evaluating = evaluator.evaluate(batch, tx);
         let collecting = async {
             let mut got = Vec::new();
-            while let Some((j, result)) = rx.recv().await {
+            while let Some((j, result, _)) = rx.recv().await {
                 got.push((j, result));
             }
             got

@@ -82,6 +82,11 @@ pub fn check_hello(hello: &v1::Hello) -> Result<(), Status> {
     if hello.name.len() > 256 {
         return Err(Status::invalid_argument("hello.name: at most 256 bytes"));
     }
+    if hello.name == crate::evaluator::LOCAL_ORIGIN {
+        return Err(Status::invalid_argument(
+            "hello.name = \"local\": reserved for the coordinator's own evaluations",
+        ));
+    }
     Ok(())
 }
 

@@ -5,8 +5,11 @@
 //! Trees: `meta` (key `format`: the [`FORMAT_VERSION`] of the whole layout), `jobs` (job id
 //! big-endian -> [`records::JobRecord`]), `candidates` (job id ++ candidate id, big-endian ->
 //! [`records::CandidateRecord`]), `evaluations` ([`StoredKey`], the canonical evaluation key ->
-//! [`records::EvaluationRecord`]) and `progress` (job id -> [`records::ProgressRecord`]). Values
-//! are versioned JSON records (see [`records`]); keys are described in [`keys`].
+//! [`records::EvaluationRecord`]), `provenance` ([`StoredKey`] -> the name of who produced the
+//! evaluation: a worker's name from its hello, or `local`; see [`Store::workers`]) and `progress`
+//! (job id -> [`records::ProgressRecord`]). Values are versioned JSON records (see [`records`]);
+//! keys are described in [`keys`]. A store written before `provenance` existed simply has no
+//! provenance for its older evaluations.
 //!
 //! # Durability and ownership
 //! Writes are in memory until a flush ([`Store::flush`], [`Store::flush_async`]; sled also
@@ -23,11 +26,13 @@
 mod error;
 pub mod keys;
 mod model;
+mod provenance;
 pub mod records;
 
 pub use error::StoreError;
 pub use keys::StoredKey;
 pub use model::META_MODEL_KEY;
+pub use provenance::{Purged, WorkerEvaluations};
 
 #[cfg(test)]
 mod tests;
@@ -89,6 +94,7 @@ pub struct Store {
     jobs: sled::Tree,
     candidates: sled::Tree,
     evaluations: sled::Tree,
+    provenance: sled::Tree,
     progress: sled::Tree,
     db: sled::Db,
     // Declared last: released after sled has closed.
@@ -154,6 +160,7 @@ impl Store {
             jobs: db.open_tree("jobs")?,
             candidates: db.open_tree("candidates")?,
             evaluations: db.open_tree("evaluations")?,
+            provenance: db.open_tree("provenance")?,
             progress: db.open_tree("progress")?,
             db,
             path,
@@ -335,22 +342,6 @@ impl Store {
             .get(key.as_bytes())?
             .map(|bytes| Ok(decode::<EvaluationRecord>(&bytes)?.to_evaluation()))
             .transpose()
-    }
-
-    /// Records evaluations computed for job `job`, in one atomic batch.
-    pub fn put_evaluations(
-        &self,
-        job: u64,
-        evaluations: &[(StoredKey, Evaluation)],
-    ) -> Result<(), StoreError> {
-        let mut batch = sled::Batch::default();
-        for (key, e) in evaluations {
-            batch.insert(
-                key.as_bytes(),
-                encode(&EvaluationRecord::from_evaluation(job, e)?)?,
-            );
-        }
-        Ok(self.evaluations.apply_batch(batch)?)
     }
 
     /// Number of stored evaluations (a full scan; for tests and statistics).

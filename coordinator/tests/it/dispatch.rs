@@ -14,9 +14,9 @@ use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::mpsc;
 
-type Inbox = mpsc::UnboundedReceiver<Result<v1::CoordinatorMessage, tonic::Status>>;
+pub(crate) type Inbox = mpsc::UnboundedReceiver<Result<v1::CoordinatorMessage, tonic::Status>>;
 
-fn keys(n: u64, first_seed: u64) -> Vec<EvalKey> {
+pub(crate) fn keys(n: u64, first_seed: u64) -> Vec<EvalKey> {
     let fsm = parse_config("--nstates 1 --s0 1").expect("valid");
     (0..n)
         .map(|i| EvalKey {
@@ -29,7 +29,7 @@ fn keys(n: u64, first_seed: u64) -> Vec<EvalKey> {
 }
 
 /// The tasks a fake worker has received so far.
-fn received(inbox: &mut Inbox) -> Vec<v1::Task> {
+pub(crate) fn received(inbox: &mut Inbox) -> Vec<v1::Task> {
     let mut tasks = Vec::new();
     while let Ok(message) = inbox.try_recv() {
         if let Ok(v1::CoordinatorMessage {
@@ -44,7 +44,7 @@ fn received(inbox: &mut Inbox) -> Vec<v1::Task> {
 
 /// A result of `task` with `score`, of the key's length and this model (what an honest worker
 /// sends, whatever the score).
-fn ok(task: &v1::Task, score: f64) -> v1::TaskResult {
+pub(crate) fn ok(task: &v1::Task, score: f64) -> v1::TaskResult {
     let ticks = task
         .key
         .as_ref()
@@ -61,12 +61,12 @@ fn ok(task: &v1::Task, score: f64) -> v1::TaskResult {
     }
 }
 
-fn seed_of(task: &v1::Task) -> u64 {
+pub(crate) fn seed_of(task: &v1::Task) -> u64 {
     task.key.as_ref().expect("key").seed
 }
 
 /// Starts a batch of job `job` on the dispatcher; returns the result stream and the batch.
-fn start(
+pub(crate) fn start(
     dispatcher: &Arc<Dispatcher>,
     job: u64,
     keys: Vec<EvalKey>,
@@ -80,14 +80,22 @@ fn start(
     (rx, batch)
 }
 
+/// Dispatch settings without verification: these tests answer made-up scores.
+pub(crate) fn unverified() -> DispatchConfig {
+    DispatchConfig {
+        verify_fraction: 0.0,
+        ..DispatchConfig::default()
+    }
+}
+
 /// Lets the spawned batches reach the dispatcher (virtual time: nothing real is waited for).
-async fn settle() {
+pub(crate) async fn settle() {
     tokio::time::sleep(Duration::from_millis(20)).await;
 }
 
 #[tokio::test(start_paused = true)]
 async fn credit_is_never_exceeded_and_jobs_take_turns() {
-    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let dispatcher = Dispatcher::new(unverified());
     let (r1, b1) = start(&dispatcher, 1, keys(10, 0));
     let (r2, b2) = start(&dispatcher, 2, keys(10, 100));
     settle().await;
@@ -119,7 +127,7 @@ async fn credit_is_never_exceeded_and_jobs_take_turns() {
 
 #[tokio::test(start_paused = true)]
 async fn a_lost_worker_requeues_and_late_duplicate_and_foreign_results_are_ignored() {
-    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let dispatcher = Dispatcher::new(unverified());
     let (mut results, batch) = start(&dispatcher, 1, keys(2, 0));
     settle().await;
     let (tx_a, mut inbox_a) = mpsc::unbounded_channel();
@@ -140,7 +148,7 @@ async fn a_lost_worker_requeues_and_late_duplicate_and_foreign_results_are_ignor
     dispatcher.complete(b, vec![ok(&tasks_b[0], 8.0)]);
     assert!(batch.await.expect("joined").is_ok());
     let mut scores = Vec::new();
-    while let Some((_, e)) = results.recv().await {
+    while let Some((_, e, _)) = results.recv().await {
         scores.push(e.expect("evaluation").score);
     }
     assert_eq!(scores, vec![0.25, 0.25]);
@@ -152,7 +160,7 @@ async fn expired_leases_and_silent_workers_move_runs_on() {
     let config = DispatchConfig {
         min_lease: Duration::from_millis(50),
         worker_timeout: Duration::from_millis(200),
-        ..DispatchConfig::default()
+        ..unverified()
     };
     let dispatcher = Dispatcher::new(config);
     let (_results, batch) = start(&dispatcher, 1, keys(1, 0));
@@ -178,7 +186,7 @@ async fn expired_leases_and_silent_workers_move_runs_on() {
 
 #[tokio::test(start_paused = true)]
 async fn a_refused_result_moves_the_task_to_another_worker() {
-    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let dispatcher = Dispatcher::new(unverified());
     let (mut results, batch) = start(&dispatcher, 1, keys(1, 0));
     settle().await;
     let (tx_bad, mut inbox_bad) = mpsc::unbounded_channel();
@@ -197,7 +205,7 @@ async fn a_refused_result_moves_the_task_to_another_worker() {
     );
     dispatcher.complete(good, vec![ok(&again[0], 0.35)]);
     assert!(batch.await.expect("joined").is_ok());
-    let (_, outcome) = results.recv().await.expect("one result");
+    let (_, outcome, _) = results.recv().await.expect("one result");
     assert_eq!(outcome.expect("an evaluation").score, 0.35);
     let stats = dispatcher.stats();
     assert_eq!((stats.faults, stats.confirmed_locally), (1, 0), "{stats:?}");
@@ -207,7 +215,7 @@ async fn a_refused_result_moves_the_task_to_another_worker() {
 async fn a_lone_liar_is_settled_by_a_local_evaluation_and_quarantined() {
     let config = DispatchConfig {
         max_faults: 2,
-        ..DispatchConfig::default()
+        ..unverified()
     };
     let dispatcher = Dispatcher::new(config);
     let mut short = keys(2, 40);
@@ -238,7 +246,7 @@ async fn a_lone_liar_is_settled_by_a_local_evaluation_and_quarantined() {
     dispatcher.complete(liar, vec![wrong_ticks, wrong_model]);
     assert!(batch.await.expect("joined").is_ok());
     let mut scores = vec![f64::NAN; 2];
-    while let Some((i, e)) = results.recv().await {
+    while let Some((i, e, _)) = results.recv().await {
         scores[i] = e.expect("settled locally").score;
     }
     assert_eq!(scores, expected, "the coordinator's own evaluations");
@@ -257,7 +265,7 @@ async fn a_lone_liar_is_settled_by_a_local_evaluation_and_quarantined() {
 
 #[tokio::test(start_paused = true)]
 async fn a_key_that_fails_everywhere_fails_with_a_message_that_says_so() {
-    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let dispatcher = Dispatcher::new(unverified());
     let mut broken = keys(1, 0);
     broken[0].mission.robots = 0; // no evaluation is possible
     let (mut results, batch) = start(&dispatcher, 1, broken);
@@ -273,7 +281,7 @@ async fn a_key_that_fails_everywhere_fails_with_a_message_that_says_so() {
     };
     dispatcher.complete(w, vec![error]);
     assert!(batch.await.expect("joined").is_ok());
-    let (_, outcome) = results.recv().await.expect("one result");
+    let (_, outcome, _) = results.recv().await.expect("one result");
     let message = outcome.expect_err("fails here too").to_string();
     assert!(
         message.contains("fails on 1 worker(s) and on the coordinator"),
@@ -283,7 +291,7 @@ async fn a_key_that_fails_everywhere_fails_with_a_message_that_says_so() {
 
 #[tokio::test(start_paused = true)]
 async fn closing_ends_the_batches_in_progress_with_an_error() {
-    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    let dispatcher = Dispatcher::new(unverified());
     let (_results, batch) = start(&dispatcher, 1, keys(3, 0));
     settle().await;
     dispatcher.close();

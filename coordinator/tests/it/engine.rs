@@ -3,7 +3,7 @@
 //! record round trips.
 
 use coordinator::engine::{self, EngineError, EngineOutcome, JobSpec};
-use coordinator::evaluator::{Evaluator, EvaluatorError, LocalEvaluator, ResultSender};
+use coordinator::evaluator::{Evaluator, EvaluatorError, LocalEvaluator, Origin, ResultSender};
 use coordinator::methods::{EvoJobOptions, MethodOptions};
 use coordinator::optimizer::{Ask, Candidate, DesignResult, Elite, Optimizer, Progress, Task};
 use coordinator::store::{JobStatus, Store};
@@ -368,7 +368,7 @@ impl Evaluator for Slow {
     ) -> Result<(), EvaluatorError> {
         for (i, key) in keys.iter().enumerate() {
             tokio::time::sleep(std::time::Duration::from_millis(25)).await;
-            let _ = results.send((i, sim_core::evaluate(key)));
+            let _ = results.send((i, sim_core::evaluate(key), Origin::Local));
         }
         Ok(())
     }
@@ -411,7 +411,7 @@ impl Evaluator for Broken {
                 .0
                 .clone()
                 .map(|score| sim_core::Evaluation { score, ..e });
-            results.send((i, r)).unwrap();
+            results.send((i, r, Origin::Local)).unwrap();
         }
         async { Ok(()) }
     }

@@ -17,3 +17,4 @@ mod racing;
 mod render;
 mod shipped_parts;
 mod space;
+mod verify;

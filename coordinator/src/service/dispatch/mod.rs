@@ -17,14 +17,31 @@
 //! with a message that says where it failed. A worker with [`DispatchConfig::max_faults`] faults
 //! is quarantined: dropped with the reason, and its name refused for
 //! [`DispatchConfig::quarantine_for`].
+//!
+//! A result that passes those checks is verified by re-execution ([`verify`]) on a sample of
+//! [`DispatchConfig::verify_fraction`]: with a fraction above 0, a worker's results are held
+//! until a re-execution of one of them, given at or after it, agrees bit for bit, so no result
+//! reaches a job before a result of the same worker, at least as recent, was reproduced by
+//! another worker or by the coordinator. A worker found lying is quarantined and its held
+//! results are evaluated again elsewhere. Every delivered result names who produced it
+//! ([`crate::evaluator::Origin`]), for the store's provenance.
+//!
+//! - [`state`]: the tasks, batches, workers, ledgers and queues, and sending to workers.
+//! - [`results`]: a worker's result checked, refused, held or delivered; local evaluations.
+//! - [`verify`]: the sampling rule, holding, release and mismatch.
+
+mod results;
+mod state;
+pub mod verify;
 
 pub use super::remote::RemoteEvaluator;
+pub use verify::Sampling;
 
-use super::faults::{Quarantine, check_result};
 use crate::evaluator::{EvaluatorError, ResultSender};
 use proto::v1;
-use sim_core::{EvalError, EvalKey};
-use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
+use sim_core::EvalKey;
+use state::{Batch, Ledger, State, TaskEntry, WorkerEntry, abort};
+use std::collections::{BTreeMap, BTreeSet, HashSet};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 use tokio::sync::{mpsc, oneshot};
@@ -49,6 +66,21 @@ pub struct DispatchConfig {
     pub quarantine_for: Duration,
     /// Largest number of tasks in one message.
     pub max_batch: usize,
+    /// Share of the results verified by re-execution, in [0, 1] ([`Sampling`]: 0 off, 1 all).
+    pub verify_fraction: f64,
+    /// How the coordinator evaluates a key itself.
+    pub local: LocalEvaluation,
+}
+
+/// How the coordinator evaluates a key itself (to settle a refused result or to re-execute
+/// one).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LocalEvaluation {
+    /// The simulation (sim-core): what any honest worker computes.
+    #[default]
+    Simulate,
+    /// The pseudo-score of `arlequin-worker --trivial` (for benchmarks of trivial workers).
+    Pseudo,
 }
 
 impl Default for DispatchConfig {
@@ -60,6 +92,8 @@ impl Default for DispatchConfig {
             max_faults: 3,
             quarantine_for: Duration::from_secs(600),
             max_batch: 256,
+            verify_fraction: 0.01,
+            local: LocalEvaluation::Simulate,
         }
     }
 }
@@ -83,63 +117,25 @@ pub struct DispatchStats {
     pub ignored: u64,
     /// Workers connected now.
     pub workers: u64,
-    /// Tasks waiting for a worker now.
+    /// Tasks waiting for a worker now (re-executions included).
     pub queued: u64,
-}
-
-struct TaskEntry {
-    job: u64,
-    batch: u64,
-    index: usize,
-    key: v1::EvalKey,
-    /// The key as sim-core evaluates it (for checks and local confirmation).
-    sim_key: EvalKey,
-    /// The workers whose results for it were refused.
-    refused_by: Vec<u64>,
-    /// The worker holding the current lease, and when it expires.
-    lease: Option<(u64, Instant, Instant)>,
-}
-
-struct Batch {
-    results: ResultSender,
-    remaining: usize,
-    done: Option<oneshot::Sender<Result<(), EvaluatorError>>>,
-    tasks: Vec<u64>,
-}
-
-struct WorkerEntry {
-    slots: usize,
-    holding: HashSet<u64>,
-    tx: WorkerSender,
-    last_seen: Instant,
-    gone: CancellationToken,
-    name: String,
-    faults: u32,
-}
-
-#[derive(Default)]
-struct State {
-    next_task: u64,
-    next_batch: u64,
-    next_worker: u64,
-    tasks: HashMap<u64, TaskEntry>,
-    batches: HashMap<u64, Batch>,
-    queues: BTreeMap<u64, VecDeque<u64>>,
-    /// The job served last, for round-robin.
-    last_job: u64,
-    workers: BTreeMap<u64, WorkerEntry>,
-    durations: VecDeque<f64>,
-    stats: DispatchStats,
-    closed: bool,
-    quarantine: Quarantine,
-    /// Why the dispatcher dropped a worker, until its stream handler asks.
-    drop_reasons: HashMap<u64, String>,
+    /// Re-executions started.
+    pub verifications: u64,
+    /// Of those, started because a batch lacked only held results.
+    pub forced: u64,
+    /// Re-executions that agreed with the result they checked.
+    pub verified: u64,
+    /// Results that differed from their re-execution (each quarantined its worker).
+    pub mismatches: u64,
+    /// Results held for verification now.
+    pub held: u64,
 }
 
 /// Shared dispatcher of one coordinator.
 pub struct Dispatcher {
     state: Mutex<State>,
     config: DispatchConfig,
+    sampling: Sampling,
 }
 
 impl std::fmt::Debug for Dispatcher {
@@ -156,6 +152,7 @@ impl Dispatcher {
         Arc::new(Dispatcher {
             state: Mutex::new(State::default()),
             config,
+            sampling: Sampling::new(config.verify_fraction),
         })
     }
 
@@ -170,7 +167,8 @@ impl Dispatcher {
         let s = self.lock();
         DispatchStats {
             workers: s.workers.len() as u64,
-            queued: s.queues.values().map(|q| q.len() as u64).sum(),
+            queued: s.queues.values().map(|q| q.len() as u64).sum::<u64>() + s.checks.len() as u64,
+            held: s.ledgers.values().map(|l| l.held.len() as u64).sum(),
             ..s.stats
         }
     }
@@ -184,7 +182,7 @@ impl Dispatcher {
     /// drops it (silence, quarantine: [`Dispatcher::drop_reason`] says why), so that its stream
     /// handler ends the stream. A quarantined name is refused with the reason.
     pub fn add_worker(
-        &self,
+        self: &Arc<Self>,
         slots: usize,
         name: String,
         tx: WorkerSender,
@@ -204,10 +202,17 @@ impl Dispatcher {
                 tx,
                 last_seen: Instant::now(),
                 gone: gone.clone(),
-                name,
+                name: name.clone(),
                 faults: 0,
             },
         );
+        let ledger = Ledger {
+            name,
+            accepted: 0,
+            held: BTreeMap::new(),
+            checking: BTreeSet::new(),
+        };
+        s.ledgers.insert(id, ledger);
         tracing::info!(worker = id, slots, "worker connected");
         self.pump(&mut s);
         Ok((id, gone))
@@ -219,7 +224,7 @@ impl Dispatcher {
     }
 
     /// Removes a worker (its stream ended); its tasks go back to their queues.
-    pub fn remove_worker(&self, worker: u64) {
+    pub fn remove_worker(self: &Arc<Self>, worker: u64) {
         let mut s = self.lock();
         self.drop_worker(&mut s, worker, "its stream ended");
         // Its handler ended the stream itself: nobody asks for the reason.
@@ -227,7 +232,7 @@ impl Dispatcher {
         self.pump(&mut s);
     }
 
-    fn drop_worker(&self, s: &mut State, worker: u64, why: &str) {
+    fn drop_worker(self: &Arc<Self>, s: &mut State, worker: u64, why: &str) {
         let Some(w) = s.workers.remove(&worker) else {
             return;
         };
@@ -239,13 +244,14 @@ impl Dispatcher {
                 && matches!(t.lease, Some((holder, ..)) if holder == worker)
             {
                 t.lease = None;
-                let job = t.job;
-                s.queues.entry(job).or_default().push_front(task);
+                s.requeue_front(task);
                 requeued += 1;
             }
         }
         s.stats.requeued += requeued;
         tracing::warn!(worker, name = %w.name, requeued, "worker dropped: {why}");
+        s.forget_ledger(worker);
+        self.rescue_checks(s);
     }
 
     /// Notes that `worker` is alive.
@@ -272,179 +278,8 @@ impl Dispatcher {
         self.pump(&mut s);
     }
 
-    fn complete_one(self: &Arc<Self>, s: &mut State, worker: u64, r: v1::TaskResult, now: Instant) {
-        let held = s
-            .workers
-            .get_mut(&worker)
-            .is_some_and(|w| w.holding.remove(&r.id));
-        if !held {
-            s.stats.ignored += 1;
-            tracing::debug!(
-                worker,
-                task = r.id,
-                "result for a task this worker does not hold"
-            );
-            return;
-        }
-        let Some(task) = s.tasks.get_mut(&r.id) else {
-            s.stats.ignored += 1; // already done (a duplicate after a re-dispatch)
-            return;
-        };
-        if !matches!(task.lease, Some((holder, ..)) if holder == worker) {
-            s.stats.ignored += 1; // the task moved on to another worker meanwhile
-            return;
-        }
-        let evaluation = match check_result(&task.sim_key.mission, r.outcome) {
-            Ok(e) => e,
-            Err(why) => {
-                task.lease = None;
-                task.refused_by.push(worker);
-                self.refused(s, worker, r.id, why);
-                return;
-            }
-        };
-        if let Some((_, _, since)) = task.lease {
-            let d = now.saturating_duration_since(since).as_secs_f64();
-            s.durations.push_back(d);
-            if s.durations.len() > 255 {
-                s.durations.pop_front();
-            }
-        }
-        let task = s.tasks.remove(&r.id).expect("present");
-        s.stats.completed += 1;
-        self.deliver(s, task, Ok(evaluation));
-    }
-
-    /// A refused result of `worker` for task `id`: the worker's fault; the task goes to another
-    /// worker, or is settled by a local evaluation.
-    fn refused(self: &Arc<Self>, s: &mut State, worker: u64, id: u64, why: String) {
-        s.stats.faults += 1;
-        tracing::warn!(worker, task = id, "result refused (a worker fault): {why}");
-        if let Some(w) = s.workers.get_mut(&worker) {
-            w.faults += 1;
-            if w.faults >= self.config.max_faults {
-                let name = w.name.clone();
-                let reason = format!(
-                    "quarantined after {} refused results; the last: {why}",
-                    w.faults
-                );
-                s.quarantine.add(
-                    &name,
-                    Instant::now() + self.config.quarantine_for,
-                    why.clone(),
-                );
-                s.stats.quarantined += 1;
-                self.drop_worker(s, worker, &reason);
-            }
-        }
-        let task = s.tasks.get(&id).expect("present");
-        let other = s.workers.keys().any(|w| !task.refused_by.contains(w));
-        if task.refused_by.len() < 2 && other {
-            let job = task.job;
-            s.queues.entry(job).or_default().push_front(id);
-            s.stats.requeued += 1;
-            return;
-        }
-        // Settled here: the key is evaluated by the coordinator itself.
-        s.stats.confirmed_locally += 1;
-        let key = task.sim_key.clone();
-        let refusals = task.refused_by.len();
-        let dispatcher = Arc::clone(self);
-        tokio::task::spawn_blocking(move || {
-            let outcome = sim_core::evaluate(&key);
-            let mut s = dispatcher.lock();
-            let Some(task) = s.tasks.remove(&id) else {
-                return; // its batch was aborted meanwhile
-            };
-            let evaluation = outcome.map_err(|e| {
-                EvalError::Control(format!(
-                    "the key fails on {refusals} worker(s) and on the coordinator: {e}"
-                ))
-            });
-            s.stats.completed += 1;
-            dispatcher.deliver(&mut s, task, evaluation);
-            dispatcher.pump(&mut s);
-        });
-    }
-
-    fn deliver(
-        &self,
-        s: &mut State,
-        task: TaskEntry,
-        evaluation: Result<sim_core::Evaluation, EvalError>,
-    ) {
-        let Some(batch) = s.batches.get_mut(&task.batch) else {
-            return;
-        };
-        // A send fails only when the engine stopped listening; the batch is then abandoned.
-        let _ = batch.results.send((task.index, evaluation));
-        batch.remaining -= 1;
-        if batch.remaining == 0 {
-            let mut batch = s.batches.remove(&task.batch).expect("present");
-            if let Some(done) = batch.done.take() {
-                let _ = done.send(Ok(()));
-            }
-        }
-    }
-
-    fn lease(&self, s: &State) -> Duration {
-        if s.durations.is_empty() {
-            return self.config.min_lease;
-        }
-        let mut d: Vec<f64> = s.durations.iter().copied().collect();
-        d.sort_by(f64::total_cmp);
-        let median = d[d.len() / 2];
-        self.config.min_lease.max(Duration::from_secs_f64(
-            median * f64::from(self.config.lease_factor),
-        ))
-    }
-
-    /// Sends queued tasks to workers with free slots, jobs taking turns.
-    fn pump(&self, s: &mut State) {
-        if s.closed || s.queues.values().all(VecDeque::is_empty) {
-            return;
-        }
-        let lease = self.lease(s);
-        let now = Instant::now();
-        let worker_ids: Vec<u64> = s.workers.keys().copied().collect();
-        for worker in worker_ids {
-            // Fill the worker's credit, in messages of at most `max_batch` tasks.
-            loop {
-                let free = {
-                    let w = &s.workers[&worker];
-                    w.slots.saturating_sub(w.holding.len())
-                };
-                let mut tasks = Vec::new();
-                while tasks.len() < free.min(self.config.max_batch) {
-                    let Some(id) = next_task_for(s, worker) else {
-                        break;
-                    };
-                    let t = s.tasks.get_mut(&id).expect("queued tasks exist");
-                    t.lease = Some((worker, now + lease, now));
-                    tasks.push(v1::Task {
-                        id,
-                        key: Some(t.key.clone()),
-                    });
-                }
-                if tasks.is_empty() {
-                    break;
-                }
-                let w = s.workers.get_mut(&worker).expect("listed");
-                w.holding.extend(tasks.iter().map(|t| t.id));
-                s.stats.dispatched += tasks.len() as u64;
-                let message = v1::CoordinatorMessage {
-                    kind: Some(v1::coordinator_message::Kind::Tasks(v1::TaskBatch {
-                        tasks,
-                    })),
-                };
-                // If the stream is gone, its handler will remove the worker and requeue.
-                let _ = w.tx.send(Ok(message));
-            }
-        }
-    }
-
     /// Re-queues the tasks of expired leases and drops silent workers; call periodically.
-    pub fn check_leases(&self) {
+    pub fn check_leases(self: &Arc<Self>) {
         let mut s = self.lock();
         let now = Instant::now();
         let silent: Vec<u64> = s
@@ -472,7 +307,7 @@ impl Dispatcher {
             // The worker keeps the slot until it answers or goes: its credit stays honest.
             t.lease = None;
             let job = t.job;
-            s.queues.entry(job).or_default().push_front(id);
+            s.requeue_front(id);
             s.stats.requeued += 1;
             tracing::warn!(task = id, job, "lease expired; task re-queued");
         }
@@ -554,6 +389,8 @@ impl Dispatcher {
                     sim_key: key.clone(),
                     refused_by: Vec::new(),
                     lease: None,
+                    held: None,
+                    check: None,
                 },
             );
         }
@@ -563,60 +400,12 @@ impl Dispatcher {
             Batch {
                 results,
                 remaining: keys.len(),
+                held: 0,
                 done: Some(done),
                 tasks: ids,
             },
         );
         self.pump(&mut s);
         rx
-    }
-}
-
-/// The next task for `worker` in round-robin order over the jobs with queued tasks: the first
-/// of the next job's queue that `worker` has not refused.
-fn next_task_for(s: &mut State, worker: u64) -> Option<u64> {
-    let after = s.last_job;
-    let jobs: Vec<u64> = s
-        .queues
-        .range(after + 1..)
-        .chain(s.queues.range(..=after))
-        .filter(|(_, q)| !q.is_empty())
-        .map(|(job, _)| *job)
-        .collect();
-    for job in jobs {
-        let q = &s.queues[&job];
-        let Some(pos) = q.iter().position(|id| {
-            s.tasks
-                .get(id)
-                .is_none_or(|t| !t.refused_by.contains(&worker))
-        }) else {
-            continue;
-        };
-        s.last_job = job;
-        let q = s.queues.get_mut(&job).expect("found");
-        let id = q.remove(pos);
-        if q.is_empty() {
-            s.queues.remove(&job);
-        }
-        return id;
-    }
-    None
-}
-
-/// Ends batch `b` with an error and forgets its tasks (results still in flight are ignored).
-fn abort(s: &mut State, b: u64, why: &str) {
-    let Some(mut batch) = s.batches.remove(&b) else {
-        return;
-    };
-    for id in &batch.tasks {
-        if let Some(t) = s.tasks.remove(id)
-            && let Some(q) = s.queues.get_mut(&t.job)
-        {
-            q.retain(|x| x != id);
-        }
-    }
-    s.queues.retain(|_, q| !q.is_empty());
-    if let Some(done) = batch.done.take() {
-        let _ = done.send(Err(EvaluatorError(why.to_owned())));
     }
 }
