@@ -16,6 +16,7 @@ mod options;
 mod progress;
 mod render;
 mod serve;
+mod store;
 mod target_runner;
 
 use clap::{Parser, Subcommand};
@@ -69,6 +70,8 @@ enum Command {
     Cancel(client::CancelArgs),
     /// What a coordinator accepts: missions, methods and their budgets, limits, versions.
     Rules(client::RulesArgs),
+    /// Inspect a store's provenance: who produced its evaluations; purge one worker's.
+    Store(store::StoreArgs),
 }
 
 /// A failure with its exit code (the library's `coordinator::failure::Failure`).
@@ -104,6 +107,7 @@ pub fn main() -> ExitCode {
         Command::Result(a) => client::result(a),
         Command::Cancel(a) => client::cancel(a),
         Command::Rules(a) => client::rules(a),
+        Command::Store(a) => store::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
