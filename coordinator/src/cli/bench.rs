@@ -67,6 +67,9 @@ pub struct BenchArgs {
     /// The `arlequin-worker` binary for `--service` [default: next to this binary].
     #[arg(long)]
     worker_bin: Option<std::path::PathBuf>,
+    /// Verification fractions at which `--service` measures (comma-separated, each in [0, 1]).
+    #[arg(long, value_delimiter = ',', default_value = "0,0.01,1")]
+    verify_fraction: Vec<f64>,
 }
 
 /// One measured configuration.
@@ -109,6 +112,11 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
             worker_slots: args.worker_slots,
             bin: args.worker_bin.clone(),
             json: args.json,
+            verify_fractions: args
+                .verify_fraction
+                .iter()
+                .map(|&f| super::serve::verify_fraction(f))
+                .collect::<Result<_, _>>()?,
         });
     }
     let missions: Vec<MissionId> = match &args.mission {

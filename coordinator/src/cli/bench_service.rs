@@ -4,7 +4,8 @@
 //! their ratio, and whether the two designs are identical. (2) Capacity: a coordinator whose
 //! workers answer at once (`arlequin-worker --trivial`) fed a synthetic job of single-run tasks
 //! through the real engine, dispatcher and store: runs dispatched and recorded per second, and
-//! store bytes per million evaluations.
+//! store bytes per million evaluations. Both are measured at each verification fraction asked
+//! (`--verify-fraction`, default 0, 0.01 and 1): the other figures are those of the first.
 
 use super::CliError;
 use super::bench_design::dir_size;
@@ -13,7 +14,9 @@ use coordinator::evaluator::LocalEvaluator;
 use coordinator::irace::iterated::TestKind;
 use coordinator::methods::{self, DesignRequest, Method, MethodOptions, RacingJobOptions};
 use coordinator::optimizer::{Ask, Candidate, DesignResult, Optimizer, Progress, Task};
-use coordinator::service::dispatch::{DispatchConfig, Dispatcher, RemoteEvaluator};
+use coordinator::service::dispatch::{
+    DispatchConfig, Dispatcher, LocalEvaluation, RemoteEvaluator,
+};
 use coordinator::service::{self, ServeConfig};
 use coordinator::store::Store;
 use proto::v1;
@@ -45,6 +48,16 @@ pub struct Settings {
     pub bin: Option<PathBuf>,
     /// JSON output.
     pub json: bool,
+    /// Verification fractions to measure (at least one).
+    pub verify_fractions: Vec<f64>,
+}
+
+/// The throughput at one verification fraction.
+#[derive(Debug, Serialize)]
+pub struct VerifyPoint {
+    verify_fraction: f64,
+    median_service_runs_per_s: Option<f64>,
+    capacity_runs_per_s: f64,
 }
 
 /// What `bench --service` measures (medians over the repetitions; the ratio is the median of
@@ -65,6 +78,7 @@ pub struct ServiceBench {
     capacity_wall_s: f64,
     capacity_runs_per_s: f64,
     store_bytes_per_million_evaluations: f64,
+    verification: Vec<VerifyPoint>,
 }
 
 fn median(v: Vec<f64>) -> Option<f64> {
@@ -145,22 +159,40 @@ pub fn run(settings: &Settings) -> Result<(), CliError> {
     let (mut embedded_wall, mut service_wall, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     let mut identical = true;
     let mut used = 0.0;
+    let fractions = &settings.verify_fractions;
+    let mut walls_at: Vec<Vec<f64>> = vec![Vec::new(); fractions.len()];
     for _ in 0..settings.reps {
         let (embedded, e_wall) = runtime.block_on(embedded_design(&spec))?;
-        let (served, s_wall) = runtime.block_on(service_design(
-            &spec,
-            &bin,
-            settings.workers,
-            settings.worker_slots,
-        ))?;
-        identical &= served == embedded_summary(&embedded);
         used = embedded.budget_used as f64;
-        ratios.push(e_wall / s_wall);
         embedded_wall.push(e_wall);
-        service_wall.push(s_wall);
+        for (i, &fraction) in fractions.iter().enumerate() {
+            let (served, s_wall) = runtime.block_on(service_design(
+                &spec,
+                &bin,
+                (settings.workers, settings.worker_slots),
+                fraction,
+            ))?;
+            identical &= served == embedded_summary(&embedded);
+            if i == 0 {
+                ratios.push(e_wall / s_wall);
+                service_wall.push(s_wall);
+            }
+            walls_at[i].push(s_wall);
+        }
+    }
+    let mut verification = Vec::new();
+    let mut first = None;
+    for (&fraction, walls) in fractions.iter().zip(walls_at) {
+        let (runs, wall, bytes) = runtime.block_on(capacity(&bin, settings.workers, fraction))?;
+        verification.push(VerifyPoint {
+            verify_fraction: fraction,
+            median_service_runs_per_s: median(walls).map(|w| used / w),
+            capacity_runs_per_s: runs as f64 / wall,
+        });
+        first.get_or_insert((runs, wall, bytes));
     }
     let (capacity_runs, capacity_wall, store_bytes) =
-        runtime.block_on(capacity(&bin, settings.workers))?;
+        first.ok_or_else(|| CliError::usage("--verify-fraction: give at least one"))?;
     let report = ServiceBench {
         design_budget: settings.budget,
         workers: settings.workers,
@@ -176,6 +208,7 @@ pub fn run(settings: &Settings) -> Result<(), CliError> {
         capacity_wall_s: capacity_wall,
         capacity_runs_per_s: capacity_runs as f64 / capacity_wall,
         store_bytes_per_million_evaluations: store_bytes as f64 * 1e6 / capacity_runs as f64,
+        verification,
     };
     if settings.json {
         println!("{}", serde_json::to_string(&report).map_err(fail)?);
@@ -203,6 +236,15 @@ pub fn run(settings: &Settings) -> Result<(), CliError> {
         report.capacity_runs_per_s,
         report.store_bytes_per_million_evaluations / 1e6
     );
+    for p in &report.verification {
+        let design = p
+            .median_service_runs_per_s
+            .map_or(String::new(), |r| format!("design {r:.1} runs/s, "));
+        println!(
+            "verify fraction {}: {design}capacity {:.0} runs/s",
+            p.verify_fraction, p.capacity_runs_per_s
+        );
+    }
     Ok(())
 }
 
@@ -242,8 +284,8 @@ async fn embedded_design(spec: &JobSpec) -> Result<(DesignResult, f64), CliError
 async fn service_design(
     spec: &JobSpec,
     bin: &Path,
-    workers: u32,
-    slots: u32,
+    (workers, slots): (u32, u32),
+    verify_fraction: f64,
 ) -> Result<(DesignSummary, f64), CliError> {
     let dir = temp_dir("service");
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
@@ -251,11 +293,9 @@ async fn service_design(
         .map_err(fail)?;
     let url = format!("http://{}", listener.local_addr().map_err(fail)?);
     let shutdown = CancellationToken::new();
-    let server = tokio::spawn(service::serve(
-        ServeConfig::new(dir.clone()),
-        listener,
-        shutdown.clone(),
-    ));
+    let mut config = ServeConfig::new(dir.clone());
+    config.dispatch.verify_fraction = verify_fraction;
+    let server = tokio::spawn(service::serve(config, listener, shutdown.clone()));
     let slots = slots.to_string();
     let _workers = start_workers(bin, &url, workers, &["--slots", &slots])?;
     // Let the workers connect before the clock starts.
@@ -345,12 +385,17 @@ impl Optimizer for SeedSweep {
 /// per job, so several jobs record in parallel, as in a real deployment.
 const CAPACITY_JOBS: u64 = 4;
 
-async fn capacity(bin: &Path, workers: u32) -> Result<(u64, f64, u64), CliError> {
+async fn capacity(bin: &Path, workers: u32, fraction: f64) -> Result<(u64, f64, u64), CliError> {
     use proto::v1::work_server::WorkServer;
     let dir = temp_dir("capacity");
     let store = Arc::new(Store::open(&dir).map_err(fail)?);
     let fsm = parse_config("--nstates 1 --s0 1").map_err(fail)?;
-    let dispatcher = Dispatcher::new(DispatchConfig::default());
+    // Re-executions the coordinator makes itself answer as the instant workers do.
+    let dispatcher = Dispatcher::new(DispatchConfig {
+        verify_fraction: fraction,
+        local: LocalEvaluation::Pseudo,
+        ..DispatchConfig::default()
+    });
     let shutdown = CancellationToken::new();
     let tracker = tokio_util::task::TaskTracker::new();
     let work = service::work::WorkService::new(Arc::clone(&dispatcher), shutdown.clone(), tracker);
