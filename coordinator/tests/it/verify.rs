@@ -208,3 +208,64 @@ async fn a_plausible_liar_is_found_quarantined_and_its_results_evaluated_again()
     let stats = dispatcher.stats();
     assert_eq!((stats.mismatches, stats.quarantined), (1, 1), "{stats:?}");
 }
+
+#[tokio::test(start_paused = true)]
+async fn a_worker_that_starts_lying_is_found_within_the_bound_and_no_lie_is_delivered() {
+    // F = 0.25: P = 4, results 1, 5, 9, ... are re-executed. Honest for 5 results, then lying:
+    // the first lie is result 6, so a re-execution of rank at most 6 + 4 - 1 = 9 finds it.
+    let dispatcher = Dispatcher::new(verified(0.25));
+    let keys = short_keys(12);
+    let truth = truths(&keys);
+    let (mut results, batch) = start(&dispatcher, 1, keys);
+    settle().await;
+    let (a, mut inbox_a) = add(&dispatcher, 12, "turncoat");
+    let tasks = received(&mut inbox_a);
+    assert_eq!(tasks.len(), 12);
+    let (b, mut inbox_b) = add(&dispatcher, 12, "b");
+    let true_answer = |t: &v1::Task| answer(t, truth[&seed_of(t)].clone());
+    let answers = tasks[..10].iter().enumerate().map(|(i, t)| {
+        if i < 5 {
+            true_answer(t)
+        } else {
+            answer(t, plausible_lie(truth[&seed_of(t)].clone(), 4))
+        }
+    });
+    // Ten results: the batch still lacks two, so only the sampled ranks are re-executed.
+    dispatcher.complete(a, answers.collect());
+    let checks = received(&mut inbox_b);
+    let ranks: Vec<u64> = checks
+        .iter()
+        .map(|c| tasks.iter().position(|t| seed_of(t) == seed_of(c)).unwrap() as u64 + 1)
+        .collect();
+    assert_eq!(ranks, vec![1, 5, 9]);
+    dispatcher.complete(b, checks.iter().map(true_answer).collect());
+    for _ in 0..400 {
+        if dispatcher.stats().mismatches == 1 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let why = dispatcher.drop_reason(a).expect("quarantined");
+    assert!(why.contains("(its result 9)"), "{why}");
+    // Results 1 to 5 were verified (by result 5) and delivered; none of the lies was.
+    let mut delivered = 0;
+    while let Ok((i, e, origin)) = results.try_recv() {
+        assert_eq!(origin, Origin::Worker("turncoat".into()));
+        assert_eq!(e.unwrap().score, truth[&seed_of(&tasks[i])].score);
+        assert!(i < 5, "result {} was a lie", i + 1);
+        delivered += 1;
+    }
+    assert_eq!(delivered, 5);
+    // Its five held lies and its two unanswered tasks go to the honest worker.
+    let again = received(&mut inbox_b);
+    assert_eq!(again.len(), 7);
+    dispatcher.complete(b, again.iter().map(true_answer).collect());
+    for _ in 0..400 {
+        if batch.is_finished() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        settle().await;
+    }
+    assert!(batch.await.expect("joined").is_ok());
+}

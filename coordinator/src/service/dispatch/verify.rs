@@ -209,12 +209,12 @@ impl Dispatcher {
         if let Some((verifier, answer)) = &check.verifier
             && !agrees(answer)
         {
-            self.mismatch(s, *verifier, &task.sim_key);
+            self.mismatch(s, *verifier, &task.sim_key, None);
         }
         if agrees(&check.claimed) {
             self.passed(s, check.worker, check.seq);
         } else {
-            self.mismatch(s, check.worker, &task.sim_key);
+            self.mismatch(s, check.worker, &task.sim_key, Some(check.seq));
         }
     }
 
@@ -244,18 +244,24 @@ impl Dispatcher {
         s.forget_ledger(worker);
     }
 
-    /// `worker` gave a result that differs from its re-execution: quarantined, and every
-    /// result it holds is evaluated again elsewhere.
-    fn mismatch(self: &Arc<Self>, s: &mut State, worker: u64, key: &EvalKey) {
+    /// `worker` gave a result (its `rank`-th, or a verifier's answer) that differs from its
+    /// re-execution: quarantined, and every result it holds is evaluated again elsewhere.
+    fn mismatch(self: &Arc<Self>, s: &mut State, worker: u64, key: &EvalKey, rank: Option<u64>) {
         let Some(ledger) = s.ledgers.remove(&worker) else {
             return; // already found lying
         };
         s.stats.mismatches += 1;
         s.stats.quarantined += 1;
-        let why = format!(
-            "result of key {} differs from its re-execution",
-            describe(key)
-        );
+        let why = match rank {
+            Some(n) => format!(
+                "result of key {} differs from its re-execution (its result {n})",
+                describe(key)
+            ),
+            None => format!(
+                "its re-execution of key {} differs from the coordinator's evaluation",
+                describe(key)
+            ),
+        };
         let until = Instant::now() + self.config.quarantine_for;
         s.quarantine.add(&ledger.name, until, why.clone());
         let discarded = ledger.held.len();
