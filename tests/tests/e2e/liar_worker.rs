@@ -1,6 +1,6 @@
 //! A lying worker for the service tests: an in-process client of the real Work protocol (hello,
 //! welcome, task batches, result batches, heartbeats) that answers every task with one kind of
-//! lie, stays silent, or drops its stream once it holds tasks; it reports what it saw.
+//! lie, goes silent, or drops its stream once it holds tasks; it reports what it saw.
 
 use super::cluster;
 use proto::v1;
@@ -26,15 +26,20 @@ pub enum Lie {
     WrongTicks,
     /// A score of 7.5 (AGGREGATION-XOR scores are in [0, 1]).
     OutOfRange,
-    /// Never answers, never sends a heartbeat.
+    /// A plausible but wrong evaluation: the true AGGREGATION-XOR score moved by 1/N (N
+    /// robots), kept in [0, 1]; every other field true. Every check of a single result admits
+    /// it: only a re-execution finds it.
+    WrongScore,
+    /// Heartbeats until it holds tasks, then silence: never answers, no more heartbeats.
     Silence,
     /// Drops its stream as soon as it holds tasks.
     Disconnect,
 }
 
 impl Lie {
-    /// The lies that answer: what they send for a task of `mission`.
-    pub fn outcome(self, mission: &v1::Mission) -> Option<v1::task_result::Outcome> {
+    /// The lies that answer: what they send for a task of `key`.
+    pub fn outcome(self, key: &v1::EvalKey) -> Option<v1::task_result::Outcome> {
+        let mission = key.mission.as_ref().expect("a key has a mission");
         let mut e = plausible(mission);
         match self {
             Lie::NanScore => e.score = f64::NAN,
@@ -43,6 +48,7 @@ impl Lie {
             Lie::WrongModel => e.model_version = sim_core::MODEL_VERSION + 1,
             Lie::WrongTicks => e.ticks = 1,
             Lie::OutOfRange => e.score = 7.5,
+            Lie::WrongScore => e = wrong_score(key),
             Lie::Silence | Lie::Disconnect => unreachable!("{self:?} does not answer"),
         }
         Some(v1::task_result::Outcome::Evaluation(e))
@@ -62,6 +68,7 @@ impl Lie {
             Lie::WrongModel => "model version",
             Lie::WrongTicks => "ran 1 steps",
             Lie::OutOfRange => "outside the mission's range",
+            Lie::WrongScore => "differs from its re-execution",
             Lie::Silence => "silent",
             Lie::Disconnect => "its stream ended",
         }
@@ -76,6 +83,17 @@ pub fn plausible(mission: &v1::Mission) -> v1::Evaluation {
         model_version: sim_core::MODEL_VERSION,
         non_finite_commands: 0,
     }
+}
+
+/// The true evaluation of `key` with its score moved to the neighbouring k/N.
+pub fn wrong_score(key: &v1::EvalKey) -> v1::Evaluation {
+    let sim_key = proto::convert::key_from_wire(key).expect("a valid key");
+    let truth = sim_core::evaluate(&sim_key).expect("an evaluation");
+    let mut e = proto::convert::evaluation_to_wire(&truth);
+    let n = f64::from(sim_key.mission.robots);
+    let k = (e.score * n).round();
+    e.score = if k < n { k + 1.0 } else { k - 1.0 } / n;
+    e
 }
 
 /// How the liar's session ended.
@@ -160,7 +178,9 @@ impl Session {
         let end = loop {
             tokio::select! {
                 _ = &mut stop => break End::Stopped,
-                _ = beat.tick(), if lie != Lie::Silence => {
+                // A silent liar goes quiet once it holds tasks: its silence is then measured
+                // from its last heartbeat, however long the job took to start.
+                _ = beat.tick(), if lie != Lie::Silence || tasks == 0 => {
                     let beat = v1::Heartbeat { sent_ms: 0, busy: 0 };
                     let _ = self.tx.send(message(FromWorker::Heartbeat(beat))).await;
                 }
@@ -180,8 +200,7 @@ impl Session {
                             .iter()
                             .map(|t| {
                                 let key = t.key.as_ref().expect("a task has a key");
-                                let mission = key.mission.as_ref().expect("a key has a mission");
-                                v1::TaskResult { id: t.id, outcome: lie.outcome(mission) }
+                                v1::TaskResult { id: t.id, outcome: lie.outcome(key) }
                             })
                             .collect();
                         lies += results.len();

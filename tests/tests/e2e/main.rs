@@ -6,6 +6,7 @@ mod experiment_remote;
 mod liar_worker;
 mod liars;
 mod malformed;
+mod provenance;
 mod resume;
 mod service;
 mod service_guard;
