@@ -101,7 +101,7 @@ async fn results_are_held_until_a_later_result_of_their_worker_is_verified() {
     assert_eq!(tasks.len(), 3);
     let (b, mut inbox_b) = add(&dispatcher, 1, "b");
     assert!(received(&mut inbox_b).is_empty());
-    let honest = |t: &v1::Task| answer(t, truth[&seed_of(t)].clone());
+    let honest = |t: &v1::Task| answer(t, truth[&seed_of(t)]);
     dispatcher.complete(a, tasks.iter().map(honest).collect());
     assert!(
         results.try_recv().is_err(),
@@ -149,7 +149,7 @@ async fn a_batch_lacking_only_held_results_forces_a_reexecution() {
     let (a, mut inbox_a) = add(&dispatcher, 4, "a");
     let tasks = received(&mut inbox_a);
     let (b, mut inbox_b) = add(&dispatcher, 4, "b");
-    let honest = |t: &v1::Task| answer(t, truth[&seed_of(t)].clone());
+    let honest = |t: &v1::Task| answer(t, truth[&seed_of(t)]);
     dispatcher.complete(a, tasks.iter().map(honest).collect());
     // Result 1 is sampled; result 4, the last the batch lacks, is re-executed at once, without
     // waiting for result 101.
@@ -173,8 +173,8 @@ async fn a_plausible_liar_is_found_quarantined_and_its_results_evaluated_again()
     let (liar, mut inbox_liar) = add(&dispatcher, 2, "liar");
     let tasks = received(&mut inbox_liar);
     let (honest, mut inbox_honest) = add(&dispatcher, 2, "honest");
-    let true_answer = |t: &v1::Task| answer(t, truth[&seed_of(t)].clone());
-    let lie = |t: &v1::Task| answer(t, plausible_lie(truth[&seed_of(t)].clone(), 4));
+    let true_answer = |t: &v1::Task| answer(t, truth[&seed_of(t)]);
+    let lie = |t: &v1::Task| answer(t, plausible_lie(truth[&seed_of(t)], 4));
     dispatcher.complete(liar, tasks.iter().map(lie).collect());
     // Both results re-executed by the honest worker; they differ, so the coordinator's own
     // evaluation decides: the liar is quarantined, its held results go to the honest worker.
@@ -222,12 +222,12 @@ async fn a_worker_that_starts_lying_is_found_within_the_bound_and_no_lie_is_deli
     let tasks = received(&mut inbox_a);
     assert_eq!(tasks.len(), 12);
     let (b, mut inbox_b) = add(&dispatcher, 12, "b");
-    let true_answer = |t: &v1::Task| answer(t, truth[&seed_of(t)].clone());
+    let true_answer = |t: &v1::Task| answer(t, truth[&seed_of(t)]);
     let answers = tasks[..10].iter().enumerate().map(|(i, t)| {
         if i < 5 {
             true_answer(t)
         } else {
-            answer(t, plausible_lie(truth[&seed_of(t)].clone(), 4))
+            answer(t, plausible_lie(truth[&seed_of(t)], 4))
         }
     });
     // Ten results: the batch still lacks two, so only the sampled ranks are re-executed.

@@ -52,7 +52,8 @@ impl Sampling {
 
     /// Whether a worker's `n`-th accepted result (from 1) is re-executed.
     pub fn samples(self, n: u64) -> bool {
-        self.period.is_some_and(|p| n >= 1 && (n - 1) % p == 0)
+        self.period
+            .is_some_and(|p| n >= 1 && (n - 1).is_multiple_of(p))
     }
 }
 
@@ -121,7 +122,7 @@ impl Dispatcher {
             return;
         }
         let t = &s.tasks[&of];
-        let claimed = t.held.as_ref().expect("a held task").evaluation.clone();
+        let claimed = t.held.as_ref().expect("a held task").evaluation;
         let entry = TaskEntry {
             job: t.job,
             batch: t.batch,
