@@ -310,3 +310,53 @@ fn key_templates_give_the_canonical_keys() {
         }
     }
 }
+
+#[test]
+fn provenance_is_counted_per_producer_and_one_producer_is_purged() {
+    use crate::evaluator::Origin;
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    let fsm = parse_config("--nstates 1 --s0 0 --rwm0 50").unwrap();
+    let key = |seed| {
+        let k = EvalKey {
+            control: ControlSoftware::Fsm(fsm.clone()),
+            mission: MissionSpec::new(MissionId::Foraging),
+            model: ModelParams::DESIGN,
+            seed,
+        };
+        StoredKey::new(&k).unwrap()
+    };
+    let e = Evaluation {
+        score: 3.0,
+        ticks: 10,
+        model_version: sim_core::MODEL_VERSION,
+        diagnostics: Default::default(),
+    };
+    let by = |name: &str| Origin::Worker(name.into());
+    store
+        .put_attributed(
+            1,
+            &[
+                (key(0), e, by("a")),
+                (key(1), e, by("b")),
+                (key(2), e, by("a")),
+            ],
+        )
+        .unwrap();
+    store.put_evaluations(1, &[(key(3), e)]).unwrap();
+    let counts = store.workers().unwrap();
+    let expected: Vec<(String, u64)> = vec![("a".into(), 2), ("b".into(), 1), ("local".into(), 1)];
+    assert_eq!(counts.workers.into_iter().collect::<Vec<_>>(), expected);
+    assert_eq!(store.provenance(&key(1)).unwrap().as_deref(), Some("b"));
+    let purged = store.purge_worker("a").unwrap();
+    assert_eq!(purged.evaluations, 2);
+    assert!(store.evaluation(&key(0)).unwrap().is_none());
+    assert!(store.evaluation(&key(2)).unwrap().is_none());
+    assert!(
+        store.evaluation(&key(1)).unwrap().is_some(),
+        "only a's are removed"
+    );
+    assert_eq!(store.evaluation_count(), 2);
+    assert_eq!(store.purge_worker("a").unwrap().evaluations, 0);
+    assert_eq!(store.workers().unwrap().without_provenance, 0);
+}
