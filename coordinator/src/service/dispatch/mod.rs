@@ -90,7 +90,8 @@ impl Dispatcher {
         let s = self.lock();
         DispatchStats {
             workers: s.workers.len() as u64,
-            queued: s.queues.values().map(|q| q.len() as u64).sum::<u64>() + s.checks.len() as u64,
+            queued: s.queues.values().map(|q| q.len() as u64).sum::<u64>()
+                + s.checks.values().map(|q| q.len() as u64).sum::<u64>(),
             held: s.ledgers.values().map(|l| l.held.len() as u64).sum(),
             ..s.stats
         }

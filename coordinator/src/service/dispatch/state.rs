@@ -86,8 +86,9 @@ pub(super) struct State {
     pub tasks: HashMap<u64, TaskEntry>,
     pub batches: HashMap<u64, Batch>,
     pub queues: BTreeMap<u64, VecDeque<u64>>,
-    /// Re-executions waiting for a worker, served before every job's queue.
-    pub checks: VecDeque<u64>,
+    /// Re-executions waiting for a worker, by the worker whose result they check (none of
+    /// them may go to it), served before every job's queue; no empty queue is kept.
+    pub checks: BTreeMap<u64, VecDeque<u64>>,
     /// The job served last, for round-robin.
     pub last_job: u64,
     pub workers: BTreeMap<u64, WorkerEntry>,
@@ -106,8 +107,8 @@ impl State {
         let Some(t) = self.tasks.get(&id) else {
             return;
         };
-        if t.check.is_some() {
-            self.checks.push_front(id);
+        if let Some(c) = &t.check {
+            self.checks.entry(c.worker).or_default().push_front(id);
         } else {
             self.queues.entry(t.job).or_default().push_front(id);
         }
@@ -200,8 +201,18 @@ fn next_task_for(s: &mut State, worker: u64) -> Option<u64> {
             .get(id)
             .is_none_or(|t| !t.refused_by.contains(&worker))
     };
-    if let Some(pos) = s.checks.iter().position(|id| may_take(s, id)) {
-        return s.checks.remove(pos);
+    let producers: Vec<u64> = s.checks.keys().copied().filter(|p| *p != worker).collect();
+    for producer in producers {
+        let q = &s.checks[&producer];
+        let Some(pos) = q.iter().position(|id| may_take(s, id)) else {
+            continue;
+        };
+        let q = s.checks.get_mut(&producer).expect("listed");
+        let id = q.remove(pos);
+        if q.is_empty() {
+            s.checks.remove(&producer);
+        }
+        return id;
     }
     let after = s.last_job;
     let jobs: Vec<u64> = s

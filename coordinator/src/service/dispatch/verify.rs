@@ -88,6 +88,11 @@ impl Dispatcher {
     /// Holds the accepted result `evaluation` of `worker` for task `id`.
     pub(super) fn hold(self: &Arc<Self>, s: &mut State, worker: u64, id: u64, e: Evaluation) {
         let Some(ledger) = s.ledgers.get_mut(&worker) else {
+            // No account (found lying meanwhile): the task goes to another worker.
+            if let Some(t) = s.tasks.get_mut(&id) {
+                t.lease = None;
+            }
+            s.requeue_front(id);
             return;
         };
         ledger.accepted += 1;
@@ -145,7 +150,7 @@ impl Dispatcher {
         s.stats.verifications += 1;
         tracing::debug!(worker, result = seq, task = id, "re-executing a result");
         if s.someone_may_take(id) {
-            s.checks.push_back(id);
+            s.checks.entry(worker).or_default().push_back(id);
         } else {
             self.settle_locally(s, id);
         }
@@ -158,6 +163,17 @@ impl Dispatcher {
             return;
         };
         if batch.held == 0 || batch.held < batch.remaining {
+            return;
+        }
+        // Usually every worker's latest held result is being re-executed already: then so are
+        // the results this batch waits for, and the scan below is not needed.
+        let covered = s.ledgers.values().all(|l| {
+            l.held
+                .keys()
+                .next_back()
+                .is_none_or(|last| l.checking.range(last..).next().is_some())
+        });
+        if covered {
             return;
         }
         let mut needed: BTreeMap<u64, u64> = BTreeMap::new();
@@ -290,13 +306,17 @@ impl Dispatcher {
     pub(super) fn rescue_checks(self: &Arc<Self>, s: &mut State) {
         let stranded: Vec<u64> = s
             .checks
-            .iter()
+            .values()
+            .flatten()
             .copied()
             .filter(|id| !s.someone_may_take(*id))
             .collect();
         for id in stranded {
-            s.checks.retain(|x| *x != id);
+            for q in s.checks.values_mut() {
+                q.retain(|x| *x != id);
+            }
             self.settle_locally(s, id);
         }
+        s.checks.retain(|_, q| !q.is_empty());
     }
 }
