@@ -1,7 +1,8 @@
 //! The design service (`arlequin serve`): the Jobs and Work gRPC services over one store,
 //! with token authentication, optional TLS, limits, health and a clean shutdown.
 //!
-//! - [`dispatch`]: task queues, worker credit, leases, fair sharing, the remote evaluator.
+//! - [`dispatch`]: task queues, worker credit, leases, fair sharing, verification by
+//!   re-execution, the remote evaluator; [`faults`]: result checks and quarantine.
 //! - [`manager`]: jobs on the shared engine, resumed at start-up.
 //! - [`jobs`], [`work`]: the two gRPC services; [`spec`]: wire specs, validation, limits.
 //! - [`auth`]: the shared-token check.
