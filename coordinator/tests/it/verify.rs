@@ -269,3 +269,16 @@ async fn a_worker_that_starts_lying_is_found_within_the_bound_and_no_lie_is_deli
     }
     assert!(batch.await.expect("joined").is_ok());
 }
+
+#[test]
+fn no_worker_may_call_itself_local() {
+    let hello = v1::Hello {
+        api_version: proto::API_VERSION,
+        model_version: sim_core::MODEL_VERSION,
+        slots: 1,
+        name: "local".into(),
+    };
+    let status = coordinator::service::work::check_hello(&hello).unwrap_err();
+    assert_eq!(status.code(), tonic::Code::InvalidArgument);
+    assert!(status.message().contains("reserved"), "{status:?}");
+}
