@@ -325,6 +325,7 @@ impl Dispatcher {
                 results,
                 remaining: keys.len(),
                 held: 0,
+                held_max: BTreeMap::new(),
                 done: Some(done),
                 tasks: ids,
             },

@@ -53,6 +53,9 @@ pub(super) struct Batch {
     pub remaining: usize,
     /// Of those, the tasks whose result is held.
     pub held: usize,
+    /// The highest rank of a result held for this batch, per worker (an upper bound once some
+    /// are released or re-queued).
+    pub held_max: BTreeMap<u64, u64>,
     pub done: Option<oneshot::Sender<Result<(), EvaluatorError>>>,
     pub tasks: Vec<u64>,
 }

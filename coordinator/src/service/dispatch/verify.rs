@@ -16,7 +16,6 @@ use super::Dispatcher;
 use super::state::{Check, State, TaskEntry};
 use crate::evaluator::Origin;
 use sim_core::{EvalKey, Evaluation};
-use std::collections::BTreeMap;
 use std::sync::Arc;
 use tokio::time::Instant;
 
@@ -108,6 +107,8 @@ impl Dispatcher {
         let batch = task.batch;
         if let Some(b) = s.batches.get_mut(&batch) {
             b.held += 1;
+            let max = b.held_max.entry(worker).or_insert(seq);
+            *max = (*max).max(seq);
         }
         if self.sampling.samples(seq) {
             self.start_check(s, worker, seq);
@@ -165,29 +166,14 @@ impl Dispatcher {
         if batch.held == 0 || batch.held < batch.remaining {
             return;
         }
-        // Usually every worker's latest held result is being re-executed already: then so are
-        // the results this batch waits for, and the scan below is not needed.
-        let covered = s.ledgers.values().all(|l| {
-            l.held
-                .keys()
-                .next_back()
-                .is_none_or(|last| l.checking.range(last..).next().is_some())
-        });
-        if covered {
-            return;
-        }
-        let mut needed: BTreeMap<u64, u64> = BTreeMap::new();
-        for id in &batch.tasks {
-            if let Some(h) = s.tasks.get(id).and_then(|t| t.held.as_ref()) {
-                let seq = needed.entry(h.worker).or_insert(0);
-                *seq = (*seq).max(h.seq);
-            }
-        }
+        let needed: Vec<(u64, u64)> = batch.held_max.iter().map(|(w, s)| (*w, *s)).collect();
         for (worker, seq) in needed {
             let Some(l) = s.ledgers.get(&worker) else {
                 continue;
             };
-            if l.checking.range(seq..).next().is_some() {
+            // Covered by a re-execution in progress, or nothing of it held up to `seq` (so
+            // nothing for this batch: `seq` bounds its ranks here).
+            if l.checking.range(seq..).next().is_some() || l.held.range(..=seq).next().is_none() {
                 continue;
             }
             let Some(&latest) = l.held.keys().next_back() else {
