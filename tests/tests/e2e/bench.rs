@@ -1,5 +1,6 @@
 //! `arlequin bench --optimizer` and `arlequin bench --service` at small sizes: each runs to its
-//! end and reports what it measured, and the service's design equals the embedded one.
+//! end and reports what it measured (the service at two verification fractions), and the
+//! service's designs equal the embedded one.
 
 use std::process::Command;
 
@@ -50,6 +51,8 @@ fn the_service_bench_designs_the_same_and_measures_its_capacity() {
         "1",
         "--worker-bin",
         worker.to_str().expect("UTF-8 path"),
+        "--verify-fraction",
+        "0,1",
     ]);
     assert_eq!(r["identical_designs"], true, "{r}");
     assert_eq!(r["reps"], 1);
@@ -61,4 +64,17 @@ fn the_service_bench_designs_the_same_and_measures_its_capacity() {
         assert!(r[key].as_f64().is_some_and(|v| v > 0.0), "{key}: {r}");
     }
     assert_eq!(r["capacity_runs"], 200_000);
+    let points = r["verification"]
+        .as_array()
+        .expect("one point per fraction");
+    let fractions: Vec<f64> = points
+        .iter()
+        .map(|p| p["verify_fraction"].as_f64().unwrap())
+        .collect();
+    assert_eq!(fractions, vec![0.0, 1.0], "{r}");
+    for p in points {
+        for key in ["median_service_runs_per_s", "capacity_runs_per_s"] {
+            assert!(p[key].as_f64().is_some_and(|v| v > 0.0), "{key}: {r}");
+        }
+    }
 }
