@@ -140,7 +140,7 @@ impl Dispatcher {
         match self.config.local {
             LocalEvaluation::Simulate => sim_core::evaluate(key),
             LocalEvaluation::Pseudo => Ok(Evaluation {
-                score: crate::evaluator::trivial::pseudo_score(key),
+                score: worker_pseudo_score(key),
                 ticks: key.mission.ticks,
                 model_version: MODEL_VERSION,
                 diagnostics: Default::default(),
@@ -172,4 +172,16 @@ impl Dispatcher {
             self.unblock(s, task.batch);
         }
     }
+}
+
+/// The score `arlequin-worker --trivial` answers for `key`: FNV-1a of the key's protobuf
+/// encoding, mixed by `mix64`, mapped to a score of the key's mission (computed the same way as
+/// the worker does, so that a re-execution of its answer agrees bit for bit).
+fn worker_pseudo_score(key: &EvalKey) -> f64 {
+    let bytes = prost::Message::encode_to_vec(&proto::convert::key_to_wire(key));
+    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    let u = (sim_core::rng::mix64(hash) >> 11) as f64 / (1u64 << 53) as f64;
+    sim_core::missions::ScoreRule::of(&key.mission).pseudo_score(u)
 }
