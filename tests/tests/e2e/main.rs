@@ -7,6 +7,7 @@ mod file_missions;
 mod liar_worker;
 mod liars;
 mod malformed;
+mod provenance;
 mod resume;
 mod service;
 mod service_guard;
