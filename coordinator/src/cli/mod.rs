@@ -2,6 +2,7 @@
 //! exit-code policy (0 success, 1 failure, 2 bad input).
 
 mod bench;
+mod bench_capacity;
 mod bench_design;
 mod bench_service;
 mod bench_swarm;

@@ -81,9 +81,16 @@ impl DesignRecord {
         mean(&self.pseudo_reality_scores)
     }
 
-    /// The drop: design-model mean minus pseudo-reality mean.
+    /// The drop: how much worse the design does in pseudo-reality, in its mission's direction:
+    /// design-model mean minus pseudo-reality mean, the reverse for a minimised mission (SPC),
+    /// so that a positive drop is always a loss.
     pub fn drop(&self) -> f64 {
-        self.design_model_mean() - self.pseudo_reality_mean()
+        let d = self.design_model_mean() - self.pseudo_reality_mean();
+        let minimised = sim_core::MissionId::from_name(&self.mission).is_ok_and(|id| {
+            sim_core::missions::ScoreRule::of(&sim_core::MissionSpec::new(id)).direction
+                == sim_core::missions::Direction::Minimise
+        });
+        if minimised { -d } else { d }
     }
 }
 

@@ -321,7 +321,8 @@ fn preamble(results: &Results) -> String {
          seeds in both); experiment seed {}. Boxes summarise the designs' mean assessment scores \
          (quartiles of R's type 7, notches median ± 1.58 IQR/√n, whiskers to the most extreme \
          design within 1.5 IQR). The drop of a design is its design-model mean minus its \
-         pseudo-reality mean; methods are compared by two-sided paired Wilcoxon signed-rank tests \
+         pseudo-reality mean (the reverse on a minimised mission such as spc: a positive drop \
+         is always a loss); methods are compared by two-sided paired Wilcoxon signed-rank tests \
          on the drops, paired by design index, at the 95 % level.",
         results.methods.join(", "),
         c.designs,

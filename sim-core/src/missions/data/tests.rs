@@ -394,3 +394,41 @@ fn geometry_that_cannot_work_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn a_polygon_arena_holds_its_robots() {
+    // A 2 m square of walls, placement in a rectangle, no light.
+    let text = builtin_text(MissionId::Aac)
+        .unwrap()
+        .replace("name = \"aac\"", "name = \"square\"")
+        .replace(
+            "shape = \"dodecagon\"\nscale = 1.0",
+            "shape = \"polygon\"\nvertices = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]\nthickness = 0.02\nheight = 0.1",
+        )
+        .replace(
+            "[placement]\nshape = \"disc\"\nradius = 1.2",
+            "[placement]\nshape = \"rectangle\"\nmin = [-0.9, -0.9]\nmax = [0.9, 0.9]",
+        );
+    let def = MissionDef::parse(&text).unwrap();
+    check_geometry(&def, 20, 1.0).unwrap();
+    let spec = MissionSpec {
+        robots: 20,
+        ticks: 600,
+        ..MissionSpec::new(MissionId::Aac)
+    };
+    let mission = crate::missions::MissionKind::Data(DataMission::new(&def, &spec, 3));
+    let fsm = crate::controllers::pfsm::parse_config("--nstates 1 --s0 0 --rwm0 50").unwrap();
+    let controllers = vec![crate::controllers::pfsm::Pfsm::new(&fsm); 20];
+    let mut sim =
+        crate::Simulation::new(mission, controllers, crate::ModelParams::DESIGN, 3).unwrap();
+    for p in &sim.world().pos {
+        assert!(p.x.abs() <= 0.9 && p.y.abs() <= 0.9, "{p}");
+    }
+    sim.run(600);
+    for p in &sim.world().pos {
+        assert!(p.x.abs() < 0.99 && p.y.abs() < 0.99, "left the square: {p}");
+    }
+    // Too many robots for the placement rectangle are refused.
+    let e = check_geometry(&def, 2000, 1.0).unwrap_err();
+    assert!(e.contains("2000 robots"), "{e}");
+}
