@@ -27,12 +27,7 @@ pub fn mission_spec(id: MissionId, robots: u32, duration_s: f64) -> Result<Missi
     spec.validate()
         .map_err(|e| Failure::usage(format!("invalid mission options: {e}")))?;
     // A mission file's geometry must work for these robots (placement room, walls).
-    if let Some(def) = id.def().map_err(Failure::usage)?
-        && (spec.robots != def.robots || id.file_text().is_none())
-    {
-        sim_core::missions::data::check_geometry(def, spec.robots, spec.arena_scale)
-            .map_err(|e| Failure::usage(format!("mission `{}`: {e}", id.name())))?;
-    }
+    spec.check_geometry().map_err(Failure::usage)?;
     Ok(spec)
 }
 

@@ -70,6 +70,7 @@ pub fn job_spec_from_wire(spec: Option<&v1::JobSpec>, limits: &Limits) -> Result
     mission
         .validate()
         .map_err(|e| bad("mission", format!("invalid options: {e}")))?;
+    mission.check_geometry().map_err(|e| bad("robots", e))?;
     if spec.budget > limits.max_budget {
         return Err(Status::resource_exhausted(format!(
             "spec.budget = {}: this coordinator allows at most {} runs",

@@ -230,6 +230,19 @@ impl MissionSpec {
         self
     }
 
+    /// For a mission file, whether its geometry works with these options (room to place the
+    /// robots; checked at registration for the file's own robots and scale, so only other
+    /// options cost the check, a few milliseconds). Missions written in Rust always pass.
+    pub fn check_geometry(&self) -> Result<(), String> {
+        match self.id.def()? {
+            Some(def) if self.robots != def.robots || self.arena_scale != 1.0 => {
+                data::check_geometry(def, self.robots, self.arena_scale)
+                    .map_err(|e| format!("mission `{}`: {e}", self.id.name()))
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// Checks the options; the error names the field and the allowed values.
     pub fn validate(&self) -> Result<(), String> {
         if self.robots == 0 || self.robots > MAX_ROBOTS {

@@ -217,4 +217,6 @@ impl MissionDef {
 }
 
 #[cfg(test)]
+mod format_tests;
+#[cfg(test)]
 mod tests;
