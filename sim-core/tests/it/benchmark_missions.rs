@@ -2,25 +2,11 @@
 //! before them, leaving a wall by its nearest face; walls that block motion, light and
 //! messages), the floors as the ground sensors read them, and the light of each mission.
 
-use crate::common::{Fixed, Placed, noiseless, placed};
+use crate::common::{Fixed, noiseless, set_up};
 use glam::DVec2;
 use sim_core::sensors::ground::grey;
 use sim_core::{Mission, MissionId, MissionKind, MissionSpec, Simulation};
 use std::f64::consts::FRAC_PI_2;
-
-fn set_up(id: MissionId, robots: &[Placed]) -> Simulation<MissionKind, Fixed> {
-    let spec = MissionSpec {
-        robots: robots.len() as u32,
-        ..MissionSpec::new(id)
-    };
-    placed(
-        MissionKind::new(&spec, 7).unwrap(),
-        noiseless(),
-        robots,
-        7,
-        true,
-    )
-}
 
 #[test]
 fn a_robot_starting_inside_a_shelter_wall_leaves_by_its_nearest_face() {

@@ -148,3 +148,22 @@ pub fn placed<M: Mission>(
 pub fn sim(wall: bool, robots: &[Placed]) -> Simulation<Open, Fixed> {
     sim_in(Open::new(wall), noiseless(), robots)
 }
+
+/// A noiseless run of `id` with the robots placed by hand, each driving its fixed wheel speeds
+/// from the first step on.
+pub fn set_up(
+    id: sim_core::MissionId,
+    robots: &[Placed],
+) -> Simulation<sim_core::MissionKind, Fixed> {
+    let spec = sim_core::MissionSpec {
+        robots: robots.len() as u32,
+        ..sim_core::MissionSpec::new(id)
+    };
+    placed(
+        sim_core::MissionKind::new(&spec, 7).unwrap(),
+        noiseless(),
+        robots,
+        7,
+        true,
+    )
+}

@@ -2,28 +2,12 @@
 //! trip), floor colours and light as the robots sense them, and the mission registry and option
 //! checks.
 
-use crate::common::{Fixed, Placed, noiseless, placed};
+use crate::common::{Placed, set_up};
 use glam::DVec2;
 use sim_core::robot_api::SENSOR_ANGLES;
 use sim_core::sensors::ground::grey;
-use sim_core::{EvalError, MissionId, MissionKind, MissionSpec, Simulation};
+use sim_core::{EvalError, MissionId, MissionSpec};
 use std::f64::consts::{FRAC_PI_2, PI};
-
-/// A noiseless run of `id` with the robots placed by hand, each driving its fixed wheel speeds
-/// from the first step on.
-fn set_up(id: MissionId, robots: &[Placed]) -> Simulation<MissionKind, Fixed> {
-    let spec = MissionSpec {
-        robots: robots.len() as u32,
-        ..MissionSpec::new(id)
-    };
-    placed(
-        MissionKind::new(&spec, 7).unwrap(),
-        noiseless(),
-        robots,
-        7,
-        true,
-    )
-}
 
 /// Robots standing still at the given positions, all heading along +x.
 fn standing(at: &[(f64, f64)]) -> Vec<Placed> {

@@ -221,14 +221,7 @@ fn check_term(key: &str, t: &Term) -> Result<(), String> {
 /// walls leave the robots one connected free space. Computed on a grid of robot-centre points
 /// (1 cm at the reference scale); the error says what is wrong and where.
 pub fn check_geometry(d: &MissionDef, robots: u32, scale: f64) -> Result<(), String> {
-    let spec = crate::missions::MissionSpec {
-        id: crate::missions::MissionId::AggregationXor,
-        robots,
-        ticks: 1,
-        arena_scale: scale,
-    };
-    let mission = super::DataMission::new(d, &spec, 0);
-    let mut arena = crate::missions::Mission::arena(&mission);
+    let mut arena = super::runtime::arena(d, scale);
     arena.index_walls();
     let half = arena.extent;
     let cell = (2.0 * half / 400.0).max(0.01 * scale);

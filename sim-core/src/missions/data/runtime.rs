@@ -141,7 +141,7 @@ impl Scaled {
 }
 
 /// The arena of `def` at scale `s`.
-fn arena(def: &MissionDef, s: f64) -> Arena {
+pub(super) fn arena(def: &MissionDef, s: f64) -> Arena {
     let mut a = match &def.arena.walls {
         Walls::Dodecagon { scale } => Arena::dodecagon(scale * s),
         Walls::Polygon {
@@ -203,8 +203,6 @@ pub(super) fn wall_box(b: &super::BoxDef, s: f64) -> WallBox {
 
 /// `t` with every length scaled by `s`.
 fn scale_term(t: &Term, s: f64) -> Term {
-    use super::terms::Sampler;
-    let sc = |p: &[f64; 2]| [p[0] * s, p[1] * s];
     match t {
         Term::RobotsInRegionAtEnd { weight, region } => Term::RobotsInRegionAtEnd {
             weight: *weight,
@@ -242,20 +240,7 @@ fn scale_term(t: &Term, s: f64) -> Term {
             estimate,
         } => Term::DistanceToNearestRobot {
             weight: *weight,
-            sampler: match sampler {
-                Sampler::PolarDisc { centre, radius } => Sampler::PolarDisc {
-                    centre: sc(centre),
-                    radius: radius * s,
-                },
-                Sampler::Rectangle { min, max } => Sampler::Rectangle {
-                    min: sc(min),
-                    max: sc(max),
-                },
-                Sampler::Circle { centre, radius } => Sampler::Circle {
-                    centre: sc(centre),
-                    radius: radius * s,
-                },
-            },
+            sampler: sampler.scaled(s),
             samples: *samples,
             cap: cap * s,
             robots_in: robots_in.as_ref().map(|r| r.scaled(s)),

@@ -187,6 +187,25 @@ impl Deliveries {
 }
 
 impl Sampler {
+    /// The sampler with every length multiplied by `s` about the origin.
+    pub fn scaled(&self, s: f64) -> Sampler {
+        let sc = |p: &[f64; 2]| [p[0] * s, p[1] * s];
+        match self {
+            Sampler::PolarDisc { centre, radius } => Sampler::PolarDisc {
+                centre: sc(centre),
+                radius: radius * s,
+            },
+            Sampler::Rectangle { min, max } => Sampler::Rectangle {
+                min: sc(min),
+                max: sc(max),
+            },
+            Sampler::Circle { centre, radius } => Sampler::Circle {
+                centre: sc(centre),
+                radius: radius * s,
+            },
+        }
+    }
+
     /// One point.
     pub fn draw(&self, rng: &mut Rng) -> DVec2 {
         match self {
