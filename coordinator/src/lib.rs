@@ -10,6 +10,8 @@
 //! - [`evaluator`]: running batches of evaluations (in process).
 //! - [`evo`]: EvoStick's evolutionary algorithm (ask/tell).
 //! - [`engine`]: the job engine: optimizer + store + evaluator, with resumption by replay.
+//! - [`equivalence`]: the model-equivalence check (samples of random control software made by
+//!   two builds, and the statistical test that they are the same model).
 //! - [`design_report`]: what a finished design reports (embedded or as a job).
 //! - [`methods`]: method names to optimizers (Chocolate = iterated racing over its grammar).
 //! - [`modules`]: Arlequin's module sets: the set file, parts, the generation pipeline, the
@@ -24,6 +26,7 @@
 
 pub mod design_report;
 pub mod engine;
+pub mod equivalence;
 pub mod evaluator;
 pub mod evo;
 pub mod failure;

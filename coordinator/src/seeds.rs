@@ -27,6 +27,8 @@ pub enum Purpose {
     EvidenceRandomNetworks,
     /// The runs of `bench`.
     Bench,
+    /// The control software (its generators) and the run seeds of `model-check sample`.
+    Equivalence,
 }
 
 impl Purpose {
@@ -41,6 +43,7 @@ impl Purpose {
             Purpose::Evidence => 0xE71D_E4CE,
             Purpose::EvidenceRandomNetworks => 0xBAD0,
             Purpose::Bench => 0xBE4C,
+            Purpose::Equivalence => 0xE9_0A1E,
         }
     }
 }
@@ -88,6 +91,17 @@ pub fn evidence_network_rng(seed: u64, behaviour: usize, index: usize) -> Rng {
     Rng::stream(seed, OPTIMIZER_STREAM, index)
 }
 
+/// The generator of control software `index` of `model-check sample --controllers-seed SEED`
+/// (PFSMs below 2^32, networks above).
+pub fn equivalence_rng(seed: u64, index: u64) -> Rng {
+    Rng::stream(seed ^ Purpose::Equivalence.salt(), OPTIMIZER_STREAM, index)
+}
+
+/// The generator of the permutation test of cell `cell` in `model-check compare`.
+pub fn equivalence_permutation_rng(cell: u64) -> Rng {
+    Rng::stream(Purpose::Equivalence.salt(), Stream::Controller, cell)
+}
+
 /// The seed of EvoStick design `design` of behaviour `behaviour` in a module generation of master
 /// seed `master`.
 pub fn module_design_seed(master: u64, behaviour: usize, design: u32) -> u64 {
@@ -121,6 +135,7 @@ mod tests {
             (Purpose::ModuleReevaluation, 0x4EE7_A100),
             (Purpose::ImportReevaluation, 0x1A90_87ED),
             (Purpose::Evidence, 0xE71D_E4CE),
+            (Purpose::Equivalence, 0xE9_0A1E),
         ];
         for (purpose, salt) in pinned {
             assert_eq!(
@@ -138,6 +153,14 @@ mod tests {
         assert_eq!(
             first(evidence_network_rng(1, 2, 3)),
             first(Rng::stream(1, Stream::Model, 0xBAD0 + 200_003))
+        );
+        assert_eq!(
+            first(equivalence_rng(1, 2)),
+            first(Rng::stream(1 ^ 0xE9_0A1E, Stream::Model, 2))
+        );
+        assert_eq!(
+            first(equivalence_permutation_rng(4)),
+            first(Rng::stream(0xE9_0A1E, Stream::Controller, 4))
         );
         assert_eq!(module_design_seed(1, 2, 3), mix64(1 ^ mix64(2003)));
         assert_eq!(
@@ -157,6 +180,7 @@ mod tests {
             Purpose::Evidence,
             Purpose::EvidenceRandomNetworks,
             Purpose::Bench,
+            Purpose::Equivalence,
         ];
         for (i, a) in all.iter().enumerate() {
             for b in &all[i + 1..] {

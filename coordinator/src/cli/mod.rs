@@ -14,6 +14,7 @@ mod evidence;
 mod experiment;
 mod grammar;
 mod missions;
+mod model_check;
 mod modules;
 mod options;
 mod progress;
@@ -57,6 +58,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Measure simulation speed (single-threaded robot-steps per second).
     Bench(bench::BenchArgs),
+    /// Check that a build simulates the same model as another (samples and their test).
+    ModelCheck(model_check::ModelCheckArgs),
     /// Run the design service: jobs over gRPC, simulations on remote workers.
     Serve(serve::ServeArgs),
     /// Check that a coordinator serves (exit 0) or not (exit 1), for container health checks.
@@ -106,6 +109,7 @@ pub fn main() -> ExitCode {
         Command::Modules(a) => modules::run(a),
         Command::Render(a) => render::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::ModelCheck(a) => model_check::run(a),
         Command::Serve(a) => serve::run(a),
         Command::Health(a) => serve::health(a),
         Command::Submit(a) => client::submit(a),

@@ -11,6 +11,7 @@ mod engine;
 mod evo;
 mod experiment;
 mod irace;
+mod model_check;
 mod module_parts;
 mod modules;
 mod racing;
