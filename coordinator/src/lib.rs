@@ -22,6 +22,7 @@
 //! - [`study`]: a study of every method on every mission (configuration, runner, results).
 //! - [`service`]: the gRPC design service (`arlequin serve`): jobs, workers, dispatch.
 
+pub mod design_range;
 pub mod design_report;
 pub mod engine;
 pub mod evaluator;

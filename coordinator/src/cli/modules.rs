@@ -102,7 +102,7 @@ struct GenerateArgs {
     /// Run only designs START..END (0-based, END excluded) of each behaviour and write them as
     /// a parts file of single designs: a behaviour too long for one sitting can be split.
     /// `modules merge` chooses each module once all its designs are there.
-    #[arg(long, value_name = "START..END", value_parser = parse_design_range)]
+    #[arg(long, value_name = "START..END", value_parser = coordinator::design_range::parse)]
     design_range: Option<std::ops::Range<u32>>,
     /// The module-set file (or parts file, with --behaviours) to write.
     #[arg(long)]
@@ -151,24 +151,6 @@ fn plan(args: &GenerateArgs) -> Result<ModulePlan, CliError> {
     Ok(plan)
 }
 
-/// `START..END` of `--design-range`: 0-based, END excluded, START < END.
-fn parse_design_range(text: &str) -> Result<std::ops::Range<u32>, String> {
-    let error = || {
-        format!(
-            "\"{text}\": expected START..END, two design indices with START < END, such as 0..5"
-        )
-    };
-    let (a, b) = text.split_once("..").ok_or_else(error)?;
-    let (a, b): (u32, u32) = (
-        a.parse().map_err(|_| error())?,
-        b.parse().map_err(|_| error())?,
-    );
-    if a >= b {
-        return Err(error());
-    }
-    Ok(a..b)
-}
-
 /// The behaviour ids of `--behaviours` (all six when empty), in id order.
 fn behaviour_ids(names: &[String]) -> Result<Vec<usize>, CliError> {
     if names.is_empty() {
@@ -210,13 +192,10 @@ fn generate(args: GenerateArgs) -> Result<(), CliError> {
     let (dir, temporary) = store_dir(&args.store, "modules");
     let store = Store::open(&dir).map_err(|e| CliError::usage(e.to_string()))?;
     let (runtime, evaluator) = engine_parts(args.training.threads)?;
-    if let Some(range) = &args.design_range
-        && range.end > plan.designs
-    {
-        return Err(CliError::usage(format!(
-            "--design-range {}..{}: the plan has designs 0..{} (--designs {})",
-            range.start, range.end, plan.designs, plan.designs
-        )));
+    if let Some(range) = &args.design_range {
+        let what = format!("--designs {}", plan.designs);
+        coordinator::design_range::check_within(range, plan.designs, "the plan", &what)
+            .map_err(CliError::usage)?;
     }
     let designs = args.design_range.clone().unwrap_or(0..plan.designs);
     let per_design = plan.runs_per_design() + u64::from(plan.reevaluations);
