@@ -270,22 +270,27 @@ pub fn check_same(previous_text: &str, config: &Config, dir: &Path) -> Result<()
     if previous == *config {
         return Ok(());
     }
-    let a = toml::Table::try_from(&previous).map_err(|e| Failure::run(e.to_string()))?;
-    let b = toml::Table::try_from(config).map_err(|e| Failure::run(e.to_string()))?;
-    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
-    keys.sort();
-    keys.dedup();
-    let differ: Vec<&str> = keys
-        .into_iter()
-        .filter(|k| a.get(*k) != b.get(*k))
-        .map(String::as_str)
-        .collect();
+    let differ = differing_keys(&previous, config)?;
     Err(Failure::usage(format!(
         "{} holds an experiment with a different configuration (keys differing: {}; see {}); use another --out, or the same configuration to resume",
         dir.display(),
         differ.join(", "),
         file.display()
     )))
+}
+
+/// The keys whose values differ between two configurations, in alphabetical order.
+pub fn differing_keys(a: &Config, b: &Config) -> Result<Vec<String>, Failure> {
+    let a = toml::Table::try_from(a).map_err(|e| Failure::run(e.to_string()))?;
+    let b = toml::Table::try_from(b).map_err(|e| Failure::run(e.to_string()))?;
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    Ok(keys
+        .into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .cloned()
+        .collect())
 }
 
 #[cfg(test)]

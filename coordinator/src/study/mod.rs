@@ -1,13 +1,17 @@
 //! A study: every design method on every mission, several independent designs each, every best
 //! design assessed on fresh seeds in the design model and in pseudo-reality (the protocol of the
 //! AutoMoDe papers). [`config`] reads and checks the TOML configuration, [`run`] runs or resumes
-//! the study into a directory (its store, `results.json`), [`results`] is that file. The designs
+//! the study into a directory (its store, `results.json`), [`results`] is that file. A study can
+//! also run in parts: [`select`] chooses some designs of some cells, [`parts`] is the parts file
+//! a part writes and the merge of parts into the `results.json` of the whole study. The designs
 //! can run as jobs of a coordinator ([`RemoteDesigns`], which `arlequin experiment
 //! --coordinator` provides); the assessments always run in this process.
 
 pub mod config;
+pub mod parts;
 pub mod results;
 pub mod run;
+pub mod select;
 
 use crate::failure::Failure;
 use crate::store::Store;
@@ -41,11 +45,14 @@ impl StudyProgress for NoProgress {
 
 /// Runs a study's designs elsewhere (as jobs of a coordinator) before the study assesses them.
 pub trait RemoteDesigns {
-    /// Runs every design of `plan` that `store` does not hold finished, and records each result
-    /// in `store` as a finished job of the design's spec. Returns the number of designs run.
+    /// Runs every design of `selection` that `store` does not hold finished, and records each
+    /// result in `store` as a finished job of the design's spec. Returns the number of designs
+    /// run.
+    #[allow(clippy::too_many_arguments)]
     fn run_designs(
         &self,
         plan: &config::Plan,
+        selection: &select::Selection,
         dir: &Path,
         store: &Store,
         runtime: &tokio::runtime::Runtime,

@@ -95,6 +95,24 @@ impl DesignRecord {
 }
 
 impl Results {
+    /// The results of `plan` with `designs` (by mission, then method, then design index).
+    pub fn new(plan: &super::config::Plan, designs: Vec<DesignRecord>) -> Results {
+        Results {
+            format: FORMAT.to_owned(),
+            version: VERSION,
+            config: plan.config.clone(),
+            missions: plan.missions.iter().map(|m| m.name.to_owned()).collect(),
+            methods: plan.methods.iter().map(|m| m.name.to_owned()).collect(),
+            robots: plan.missions[0].spec.robots,
+            durations_s: plan
+                .missions
+                .iter()
+                .map(|m| f64::from(m.spec.ticks) / f64::from(sim_core::params::TICKS_PER_SECOND))
+                .collect(),
+            designs,
+        }
+    }
+
     /// Reads `path`, refusing another format or version (exit 2).
     pub fn read(path: &Path) -> Result<Results, Failure> {
         let text = std::fs::read_to_string(path).map_err(|e| {

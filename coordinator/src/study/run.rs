@@ -1,9 +1,13 @@
 //! Running an experiment: every design as a job of one store (`DIR/store`), then each best
 //! design assessed on fresh seeds in the design model and in pseudo-reality, its scores also
-//! kept in the store, so that re-running the same command resumes where it stopped.
+//! kept in the store, so that re-running the same command resumes where it stopped. A run
+//! writes `DIR/results.json`, or, for a part of the study ([`Output::Part`]), only the designs
+//! of its selection into a parts file.
 
 use super::config::{self, Method, Mission, Plan};
+use super::parts::Part;
 use super::results::{DesignRecord, Results, write_atomic};
+use super::select::Selection;
 use super::{RemoteDesigns, StudyProgress};
 use crate::engine::{self, EngineError, JobSpec};
 use crate::evaluator::local::LocalEvaluator;
@@ -14,14 +18,28 @@ use crate::optimizer::{DesignResult, Progress};
 use crate::store::{Job, JobStatus, Store, StoredKey};
 use rayon::prelude::*;
 use sim_core::{ControlSoftware, EvalKey, Evaluation, ModelParams, evaluate};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What a run of the experiment writes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Output {
+    /// Every design, into `DIR/results.json`.
+    Results,
+    /// The designs of `selection`, into the parts file `path`.
+    Part {
+        /// The designs the part holds.
+        selection: Selection,
+        /// The parts file to write.
+        path: PathBuf,
+    },
+}
 
 /// What a run of the experiment did.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Outcome {
-    /// Designs in the experiment.
+    /// Designs run or resumed (every design of the study, or of the part).
     pub designs: usize,
     /// Simulations run by this call.
     pub simulated_now: u64,
@@ -29,17 +47,22 @@ pub struct Outcome {
     pub designs_resumed: usize,
     /// Designs run as jobs of a coordinator by this call.
     pub designs_remote: usize,
+    /// The file written: `DIR/results.json`, or the parts file.
+    pub written: PathBuf,
 }
 
-/// Prepares `dir` (refusing another configuration), then runs or resumes every design: in this
-/// process, or, when `remote` is given, as jobs of a coordinator first. `config_text` is the
-/// configuration file as given (kept as `DIR/config.toml`); `cancel` stops the study between
-/// batches with everything stored; `bar` shows the runs done of all the study's runs.
+/// Prepares `dir` (refusing another configuration), then runs or resumes every design of
+/// `output` (all, or a part's): in this process, or, when `remote` is given, as jobs of a
+/// coordinator first, and writes `output`. `config_text` is the configuration file as given
+/// (kept as `DIR/config.toml`); `cancel` stops the study between batches with everything
+/// stored; `bar` shows the runs done of all the runs to do.
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     plan: &Plan,
     config_text: &str,
     dir: &Path,
     threads: usize,
+    output: &Output,
     remote: Option<&dyn RemoteDesigns>,
     bar: &dyn StudyProgress,
     cancel: &Arc<AtomicBool>,
@@ -60,12 +83,17 @@ pub fn run(
     let store = Store::open(dir.join("store")).map_err(|e| Failure::usage(e.to_string()))?;
     let (runtime, evaluator) = engine_parts(threads)?;
     let pool = thread_pool(threads)?;
+    let whole = Selection::whole(plan);
+    let selection = match output {
+        Output::Results => &whole,
+        Output::Part { selection, .. } => selection,
+    };
     let c = &plan.config;
     let per_design = c.budget + 2 * u64::from(c.assessment_seeds);
-    let cells = plan.missions.len() * plan.methods.len() * c.designs as usize;
+    let cells = selection.len();
     bar.set_length(per_design * cells as u64);
     let fetched = match remote {
-        Some(r) => r.run_designs(plan, dir, &store, &runtime, bar, cancel)?,
+        Some(r) => r.run_designs(plan, selection, dir, &store, &runtime, bar, cancel)?,
         None => 0,
     };
     let mut designs = Vec::with_capacity(cells);
@@ -75,13 +103,20 @@ pub fn run(
         simulated_now: 0,
         designs_resumed: 0,
         designs_remote: fetched,
+        written: match output {
+            Output::Results => dir.join("results.json"),
+            Output::Part { path, .. } => path.clone(),
+        },
     };
     // With a coordinator every design is finished by now: the bar goes on with the assessments.
     let remote_designs = remote.is_some();
     let mut index = 0;
-    for mission in &plan.missions {
-        for method in &plan.methods {
+    for (k, mission) in plan.missions.iter().enumerate() {
+        for (m, method) in plan.methods.iter().enumerate() {
             for d in 0..c.designs {
+                if !selection.contains(k, m, d) {
+                    continue;
+                }
                 if cancel.load(Ordering::SeqCst) {
                     return Err(interrupted());
                 }
@@ -115,21 +150,10 @@ pub fn run(
     bar.finish();
     // The designs fetched from the coordinator now were read back from the store too.
     outcome.designs_resumed = outcome.designs_resumed.saturating_sub(fetched);
-    let results = Results {
-        format: super::results::FORMAT.to_owned(),
-        version: super::results::VERSION,
-        config: plan.config.clone(),
-        missions: plan.missions.iter().map(|m| m.name.to_owned()).collect(),
-        methods: plan.methods.iter().map(|m| m.name.to_owned()).collect(),
-        robots: plan.missions[0].spec.robots,
-        durations_s: plan
-            .missions
-            .iter()
-            .map(|m| f64::from(m.spec.ticks) / f64::from(sim_core::params::TICKS_PER_SECOND))
-            .collect(),
-        designs,
-    };
-    results.write(&dir.join("results.json"))?;
+    match output {
+        Output::Results => Results::new(plan, designs).write(&outcome.written)?,
+        Output::Part { selection, path } => Part::new(plan, selection, designs).write(path)?,
+    }
     Ok(outcome)
 }
 

@@ -7,29 +7,52 @@
 //! the method's index in `chocolate, evostick, arlequin`, `k` the mission's index in the mission
 //! registry (`arlequin missions`: aggregation-xor 0, foraging 1) and `mix64` the SplitMix64
 //! finaliser. A design's seeds therefore depend neither on the order of the configuration's
-//! lists nor on the other methods and missions of the study.
+//! lists nor on the other methods and missions of the study; which is why a study can run in
+//! parts (`--design-range`, `--cells`, `--part`), in different directories or on different
+//! machines, and `arlequin experiment merge` joins the parts into the `results.json` of the
+//! whole study, byte for byte.
 
 mod plot;
 mod remote;
 mod report;
 
 use super::CliError;
+use coordinator::study::parts::{self, Part};
+use coordinator::study::select::{self, Cell, Selection};
 use coordinator::study::{config, results, run};
-use std::path::PathBuf;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Arguments of `arlequin experiment`.
 #[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct ExperimentArgs {
+    #[command(subcommand)]
+    command: Option<ExperimentCommand>,
     /// The experiment's TOML file: missions, methods, designs (per method and mission),
     /// budget, assessment_seeds, seed, and optionally robots, duration, modules.
-    #[arg(long)]
-    config: PathBuf,
+    #[arg(long, required = true)]
+    config: Option<PathBuf>,
     /// Output directory: its store (`store/`), a copy of the configuration and
-    /// `results.json`. Re-running the same command resumes; another configuration is refused.
-    #[arg(long)]
-    out: PathBuf,
+    /// `results.json` (or, for a part, the parts file). Re-running the same command resumes;
+    /// another configuration is refused.
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// Run only designs START..END (0-based, END excluded) of each cell: a part of the study,
+    /// written as a parts file instead of results.json; `experiment merge` joins the parts.
+    #[arg(long, value_name = "START..END", value_parser = coordinator::design_range::parse)]
+    design_range: Option<Range<u32>>,
+    /// Run only these cells (comma-separated MISSION:METHOD, such as foraging:chocolate): a
+    /// part of the study, as with --design-range.
+    #[arg(long, value_name = "MISSION:METHOD", value_delimiter = ',', value_parser = select::parse_cell)]
+    cells: Vec<Cell>,
+    /// The parts file to write [default with --design-range or --cells:
+    /// OUT/parts/designs-START-END.json, with `.MISSION.METHOD+...` before `.json` for some
+    /// cells]. Alone, it writes the whole study as one part.
+    #[arg(long, value_name = "FILE")]
+    part: Option<PathBuf>,
     /// Worker threads (0 = one per core). The results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -38,6 +61,29 @@ pub struct ExperimentArgs {
     json: bool,
     #[command(flatten)]
     remote: remote::RemoteArgs,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum ExperimentCommand {
+    /// Merge the parts files of a study into the results.json of the whole study.
+    ///
+    /// The parts are written by `experiment --design-range/--cells/--part`; the merged
+    /// results.json holds the same bytes as an unsplit run's. Parts of different
+    /// configurations, doubled designs and missing designs are refused by name.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `arlequin experiment merge`.
+#[derive(Debug, clap::Args)]
+struct MergeArgs {
+    /// The parts files, in any order.
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// The study directory to write `results.json` into (created if needed; if it holds a
+    /// study's config.toml, the parts must be of that configuration). `arlequin report DIR`
+    /// then reports the whole study.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
 }
 
 /// Arguments of `arlequin report`.
@@ -50,9 +96,27 @@ pub struct ReportArgs {
     json: bool,
 }
 
-/// Runs `arlequin experiment`.
+/// Runs `arlequin experiment` (or `arlequin experiment merge`).
 pub fn run_experiment(args: ExperimentArgs) -> Result<(), CliError> {
-    let (plan, text) = config::load(&args.config)?;
+    if let Some(ExperimentCommand::Merge(m)) = &args.command {
+        return merge(&m.parts, &m.out);
+    }
+    let (Some(config_file), Some(out)) = (&args.config, &args.out) else {
+        return Err(CliError::usage(
+            "experiment needs --config FILE and --out DIR",
+        ));
+    };
+    let (plan, text) = config::load(config_file)?;
+    let output = if args.design_range.is_some() || !args.cells.is_empty() || args.part.is_some() {
+        let selection = Selection::new(&plan, args.design_range.clone(), &args.cells)?;
+        let path = match &args.part {
+            Some(p) => p.clone(),
+            None => parts::default_path(out, &plan, &selection),
+        };
+        run::Output::Part { selection, path }
+    } else {
+        run::Output::Results
+    };
     let started = std::time::Instant::now();
     let bar = Bar(crate::cli::progress::bar(
         0,
@@ -74,11 +138,24 @@ pub fn run_experiment(args: ExperimentArgs) -> Result<(), CliError> {
     });
     let remote = args.remote.coordinator.is_some().then_some(&args.remote);
     let remote = remote.map(|r| r as &dyn coordinator::study::RemoteDesigns);
-    let outcome = run::run(&plan, &text, &args.out, args.threads, remote, &bar, &cancel)?;
-    let results = args.out.join("results.json");
+    let outcome = run::run(
+        &plan,
+        &text,
+        out,
+        args.threads,
+        &output,
+        remote,
+        &bar,
+        &cancel,
+    )?;
+    let written = &outcome.written;
     if args.json {
+        let key = match output {
+            run::Output::Results => "results",
+            run::Output::Part { .. } => "part",
+        };
         let value = serde_json::json!({
-            "results": results,
+            key: written,
             "designs": outcome.designs,
             "designs_resumed": outcome.designs_resumed,
             "designs_remote": outcome.designs_remote,
@@ -97,9 +174,35 @@ pub fn run_experiment(args: ExperimentArgs) -> Result<(), CliError> {
             outcome.designs_resumed,
             outcome.simulated_now,
             started.elapsed().as_secs_f64(),
-            results.display()
+            written.display()
         );
     }
+    Ok(())
+}
+
+/// Runs `arlequin experiment merge`.
+fn merge(files: &[PathBuf], out: &Path) -> Result<(), CliError> {
+    let parts = files
+        .iter()
+        .map(|f| Part::read(f).map(|p| (f.display().to_string(), p)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let results = parts::merge(&parts)?;
+    let copy = out.join("config.toml");
+    match std::fs::read_to_string(&copy) {
+        Ok(previous) => config::check_same(&previous, &results.config, out)?,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(CliError::usage(format!("{}: {e}", copy.display()))),
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| CliError::usage(format!("--out {}: {e}", out.display())))?;
+    let path = out.join("results.json");
+    results.write(&path)?;
+    println!(
+        "{} parts, {} designs: {}",
+        parts.len(),
+        results.designs.len(),
+        path.display()
+    );
     Ok(())
 }
 

@@ -3,7 +3,8 @@
 //! in `DIR/remote-jobs.json`, so that re-running the command follows the same jobs instead of
 //! submitting them again), followed until it finishes, and its result written into the
 //! experiment's store as a finished job of the same spec. The assessments then run as in an
-//! embedded experiment, in this process, on the results read from the store.
+//! embedded experiment, in this process, on the results read from the store. A part of a study
+//! (`--design-range`, `--cells`) submits only the designs of its selection.
 
 use crate::cli::CliError;
 use crate::cli::client::{ConnectArgs, Session};
@@ -13,6 +14,7 @@ use coordinator::service::spec::{job_spec_to_wire, result_from_wire};
 use coordinator::store::{JobStatus, Store};
 use coordinator::study::config::{self, Plan};
 use coordinator::study::results::write_atomic;
+use coordinator::study::select::Selection;
 use coordinator::study::{RemoteDesigns, StudyProgress};
 use proto::v1;
 use serde::{Deserialize, Serialize};
@@ -74,24 +76,27 @@ struct Pending {
     used: u64,
 }
 
-/// Runs every design of `plan` that `store` does not hold finished on the coordinator, and
-/// stores each result. Returns the number of designs fetched from the coordinator.
+/// Runs every design of `selection` that `store` does not hold finished on the coordinator,
+/// and stores each result. Returns the number of designs fetched from the coordinator.
 impl RemoteDesigns for RemoteArgs {
     fn run_designs(
         &self,
         plan: &Plan,
+        selection: &Selection,
         dir: &Path,
         store: &Store,
         runtime: &tokio::runtime::Runtime,
         bar: &dyn StudyProgress,
         cancel: &AtomicBool,
     ) -> Result<usize, CliError> {
-        run_designs(plan, dir, store, self, runtime, bar, cancel)
+        run_designs(plan, selection, dir, store, self, runtime, bar, cancel)
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_designs(
     plan: &Plan,
+    selection: &Selection,
     dir: &Path,
     store: &Store,
     remote: &RemoteArgs,
@@ -112,9 +117,12 @@ fn run_designs(
     let mut file = read_jobs_file(&path)?;
     let known = file.coordinators.entry(url.clone()).or_default();
     let mut pending = Vec::new();
-    for mission in &plan.missions {
-        for method in &plan.methods {
+    for (k, mission) in plan.missions.iter().enumerate() {
+        for (m, method) in plan.methods.iter().enumerate() {
             for d in 0..plan.config.designs {
+                if !selection.contains(k, m, d) {
+                    continue;
+                }
                 let spec = config::job_spec(plan, method, mission, d)?;
                 if finished(&spec) {
                     continue;
@@ -141,7 +149,7 @@ fn run_designs(
         remote.tls_domain.clone(),
     );
     let fetched = pending.len();
-    let cells = plan.missions.len() * plan.methods.len() * plan.config.designs as usize;
+    let cells = selection.len();
     let already = (cells - fetched) as u64 * plan.config.budget;
     bar.set_message(&format!("{fetched} designs on {url}"));
     runtime.block_on(async {
