@@ -1,7 +1,8 @@
 //! `arlequin experiment --coordinator URL`: a study whose designs run as jobs of a coordinator
 //! with workers gives the same results as the embedded study; killed mid-study and started
-//! again, it follows the jobs it submitted instead of submitting them again; a finished study
-//! run again asks the coordinator nothing; a coordinator with no room for another job makes it
+//! again, it follows the jobs it submitted instead of submitting them again; a part of the
+//! study (`--cells`) submits only its designs and merges with an embedded part into the embedded
+//! results; a finished study run again asks the coordinator nothing; a coordinator with no room for another job makes it
 //! wait, not fail.
 
 use super::cluster::{self, Coordinator, Worker};
@@ -126,6 +127,37 @@ fn a_study_on_a_coordinator_equals_the_embedded_study_and_resumes_its_jobs() {
             + second["designs_resumed"].as_u64().unwrap_or(0),
         3,
         "{second}"
+    );
+
+    // A part of the study on the coordinator submits only its cells' designs, and merges with
+    // an embedded part into the embedded study's results.json, byte for byte.
+    let part_out = dir.path().join("part-remote");
+    let mut cmd = experiment(&config, &part_out, Some(&url));
+    cmd.args(["--cells", "foraging:chocolate,foraging:evostick"]);
+    let part = run_json(cmd);
+    assert_eq!(part["designs"], 2, "{part}");
+    assert_eq!(part["designs_remote"], 2, "{part}");
+    assert_eq!(remote_job_count(&part_out), 2);
+    let mut cmd = experiment(&config, &dir.path().join("part-local"), None);
+    cmd.args(["--cells", "foraging:arlequin"]);
+    let local = run_json(cmd);
+    let merged = dir.path().join("merged");
+    let out = Command::new(tests::arlequin_bin())
+        .args(["experiment", "merge"])
+        .arg(part["part"].as_str().expect("the part's file"))
+        .arg(local["part"].as_str().expect("the part's file"))
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .expect("arlequin experiment merge runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        std::fs::read(merged.join("results.json")).expect("merged")
+            == std::fs::read(embedded_out.join("results.json")).expect("embedded")
     );
 
     // Everything is in the experiment's store now: nothing is asked of the coordinator.
