@@ -168,8 +168,14 @@ pub fn run_experiment(args: ExperimentArgs) -> Result<(), CliError> {
             Some(url) => format!(", {} run on {url}", outcome.designs_remote),
             None => String::new(),
         };
+        let kind = match output {
+            run::Output::Results => "",
+            run::Output::Part { .. } => {
+                " (a parts file; `arlequin experiment merge` joins the parts into results.json)"
+            }
+        };
         println!(
-            "{} designs ({} already finished{remote}), {} runs simulated now, {:.1} s: {}",
+            "{} designs ({} already finished{remote}), {} runs simulated now, {:.1} s: {}{kind}",
             outcome.designs,
             outcome.designs_resumed,
             outcome.simulated_now,
