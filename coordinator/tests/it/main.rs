@@ -10,6 +10,7 @@ mod dispatch;
 mod engine;
 mod evo;
 mod experiment;
+mod experiment_parts;
 mod irace;
 mod model_check;
 mod module_parts;
