@@ -27,6 +27,8 @@ pub enum Purpose {
     EvidenceRandomNetworks,
     /// The runs of `bench`.
     Bench,
+    /// The members of a study's pseudo-reality ensemble (`study::ensemble`).
+    EnsembleMember,
 }
 
 impl Purpose {
@@ -41,6 +43,7 @@ impl Purpose {
             Purpose::Evidence => 0xE71D_E4CE,
             Purpose::EvidenceRandomNetworks => 0xBAD0,
             Purpose::Bench => 0xBE4C,
+            Purpose::EnsembleMember => 0xE45E_4B1E,
         }
     }
 }
@@ -61,7 +64,11 @@ pub fn optimizer_rng(purpose: Purpose, job_seed: u64) -> Rng {
 pub fn run_seed(purpose: Purpose, seed: u64, index: u64) -> u64 {
     debug_assert!(!matches!(
         purpose,
-        Purpose::Racing | Purpose::Evolution | Purpose::EvidenceRandomNetworks | Purpose::Bench
+        Purpose::Racing
+            | Purpose::Evolution
+            | Purpose::EvidenceRandomNetworks
+            | Purpose::Bench
+            | Purpose::EnsembleMember
     ));
     derive_run_seed(seed ^ purpose.salt(), index)
 }
@@ -99,6 +106,22 @@ pub fn module_design_seed(master: u64, behaviour: usize, design: u32) -> u64 {
 pub fn study_design_seed(seed: u64, method: usize, mission: usize, design: u32) -> u64 {
     let cell = ((method as u64) << 48) | ((mission as u64) << 32) | u64::from(design);
     mix64(seed ^ mix64(cell))
+}
+
+/// The seed of member `member` (from 0) of the pseudo-reality ensemble of a study of seed `seed`.
+/// It depends on nothing else, so member `k` is the same in every study of that seed, whatever
+/// the number of members.
+pub fn ensemble_member_seed(seed: u64, member: u32) -> u64 {
+    mix64(seed ^ Purpose::EnsembleMember.salt() ^ mix64(u64::from(member)))
+}
+
+/// The generator that draws the parameters of the ensemble member of seed `member_seed`.
+pub fn ensemble_member_rng(member_seed: u64) -> Rng {
+    Rng::stream(
+        member_seed,
+        OPTIMIZER_STREAM,
+        Purpose::EnsembleMember.salt(),
+    )
 }
 
 #[cfg(test)]
@@ -144,6 +167,14 @@ mod tests {
             study_design_seed(7, 1, 0, 3),
             mix64(7 ^ mix64((1 << 48) | 3))
         );
+        assert_eq!(
+            ensemble_member_seed(7, 2),
+            mix64(7 ^ 0xE45E_4B1E ^ mix64(2))
+        );
+        assert_eq!(
+            first(ensemble_member_rng(5)),
+            first(Rng::stream(5, Stream::Model, 0xE45E_4B1E))
+        );
     }
 
     #[test]
@@ -157,6 +188,7 @@ mod tests {
             Purpose::Evidence,
             Purpose::EvidenceRandomNetworks,
             Purpose::Bench,
+            Purpose::EnsembleMember,
         ];
         for (i, a) in all.iter().enumerate() {
             for b in &all[i + 1..] {

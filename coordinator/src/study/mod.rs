@@ -1,11 +1,13 @@
 //! A study: every design method on every mission, several independent designs each, every best
 //! design assessed on fresh seeds in the design model and in pseudo-reality (the protocol of the
 //! AutoMoDe papers). [`config`] reads and checks the TOML configuration, [`run`] runs or resumes
-//! the study into a directory (its store, `results.json`), [`results`] is that file. The designs
+//! the study into a directory (its store, `results.json`), [`results`] is that file;
+//! [`ensemble`] is the optional family of pseudo-realities each design is also assessed in. The designs
 //! can run as jobs of a coordinator ([`RemoteDesigns`], which `arlequin experiment
 //! --coordinator` provides); the assessments always run in this process.
 
 pub mod config;
+pub mod ensemble;
 pub mod results;
 pub mod run;
 
