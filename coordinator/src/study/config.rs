@@ -12,6 +12,7 @@
 //! robots = 20             # optional (default: 20)
 //! duration = 180          # optional, seconds (default: the mission's)
 //! modules = "docs/modules-reduced.json"  # optional (default: the shipped set); method arlequin
+//! ensemble_members = 10   # optional (default: 0, none): pseudo-reality ensemble members
 //! ```
 
 use crate::failure::Failure;
@@ -48,6 +49,14 @@ pub struct Config {
     /// Arlequin's module-set file (default: the shipped set).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub modules: Option<PathBuf>,
+    /// Members of the pseudo-reality ensemble each best design is also assessed in
+    /// ([`super::ensemble`]; 0, the default, for none).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub ensemble_members: u32,
+}
+
+fn is_zero(n: &u32) -> bool {
+    *n == 0
 }
 
 /// One validated mission of the experiment.
@@ -138,6 +147,16 @@ pub fn validate(config: Config) -> Result<Plan, Failure> {
     }
     if config.budget == 0 {
         return Err(key_error("budget", "must be at least 1"));
+    }
+    if config.ensemble_members > super::ensemble::MAX_MEMBERS {
+        return Err(key_error(
+            "ensemble_members",
+            format!(
+                "{} is more than {}",
+                config.ensemble_members,
+                super::ensemble::MAX_MEMBERS
+            ),
+        ));
     }
     let robots = config.robots.unwrap_or(DEFAULT_ROBOTS);
     let mut missions = Vec::new();

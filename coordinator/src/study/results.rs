@@ -27,6 +27,9 @@ pub struct Results {
     pub robots: u32,
     /// Run length, seconds, per mission (same order as `missions`).
     pub durations_s: Vec<f64>,
+    /// The members of the pseudo-reality ensemble (none without `ensemble_members`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ensemble: Vec<super::ensemble::Member>,
     /// Every design, by mission, then method, then design index.
     pub designs: Vec<DesignRecord>,
 }
@@ -59,6 +62,9 @@ pub struct DesignRecord {
     pub design_model_scores: Vec<f64>,
     /// Scores on the same seeds in pseudo-reality.
     pub pseudo_reality_scores: Vec<f64>,
+    /// Scores on the same seeds in each member of the ensemble, member by member.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ensemble_scores: Vec<Vec<f64>>,
 }
 
 /// The mean of a record's scores (0 for none, which a finished study never has).
@@ -85,13 +91,32 @@ impl DesignRecord {
     /// design-model mean minus pseudo-reality mean, the reverse for a minimised mission (SPC),
     /// so that a positive drop is always a loss.
     pub fn drop(&self) -> f64 {
-        let d = self.design_model_mean() - self.pseudo_reality_mean();
-        let minimised = sim_core::MissionId::from_name(&self.mission).is_ok_and(|id| {
-            sim_core::missions::ScoreRule::of(&sim_core::MissionSpec::new(id)).direction
-                == sim_core::missions::Direction::Minimise
-        });
-        if minimised { -d } else { d }
+        self.drop_to(self.pseudo_reality_mean())
     }
+
+    /// Mean assessment score in ensemble member `k` (NaN when the record has no such member).
+    pub fn member_mean(&self, k: usize) -> f64 {
+        self.ensemble_scores.get(k).map_or(f64::NAN, |s| mean(s))
+    }
+
+    /// The drop to ensemble member `k`, as [`DesignRecord::drop`] defines it.
+    pub fn member_drop(&self, k: usize) -> f64 {
+        self.drop_to(self.member_mean(k))
+    }
+
+    /// The drop from the design-model mean to `other`, in the mission's direction.
+    fn drop_to(&self, other: f64) -> f64 {
+        let d = self.design_model_mean() - other;
+        if minimised(&self.mission) { -d } else { d }
+    }
+}
+
+/// Whether the score of mission `name` is minimised (SPC): lower is better.
+pub fn minimised(name: &str) -> bool {
+    sim_core::MissionId::from_name(name).is_ok_and(|id| {
+        sim_core::missions::ScoreRule::of(&sim_core::MissionSpec::new(id)).direction
+            == sim_core::missions::Direction::Minimise
+    })
 }
 
 impl Results {

@@ -1,6 +1,7 @@
 //! Running an experiment: every design as a job of one store (`DIR/store`), then each best
-//! design assessed on fresh seeds in the design model and in pseudo-reality, its scores also
-//! kept in the store, so that re-running the same command resumes where it stopped.
+//! design assessed on fresh seeds in the design model, in pseudo-reality and in each member of
+//! the pseudo-reality ensemble, its scores also kept in the store, so that re-running the same
+//! command resumes where it stopped.
 
 use super::config::{self, Method, Mission, Plan};
 use super::results::{DesignRecord, Results, write_atomic};
@@ -61,7 +62,10 @@ pub fn run(
     let (runtime, evaluator) = engine_parts(threads)?;
     let pool = thread_pool(threads)?;
     let c = &plan.config;
-    let per_design = c.budget + 2 * u64::from(c.assessment_seeds);
+    let members = super::ensemble::members(c.seed, c.ensemble_members);
+    // Assessment runs per design: the design model, pseudo-reality and each ensemble member.
+    let assessments = (2 + members.len() as u64) * u64::from(c.assessment_seeds);
+    let per_design = c.budget + assessments;
     let cells = plan.missions.len() * plan.methods.len() * c.designs as usize;
     bar.set_length(per_design * cells as u64);
     let fetched = match remote {
@@ -89,9 +93,10 @@ pub fn run(
                 let ctx = Context {
                     store: &store,
                     jobs: &jobs,
+                    members: &members,
                     bar,
                     base: if remote_designs {
-                        cells as u64 * c.budget + index * 2 * u64::from(c.assessment_seeds)
+                        cells as u64 * c.budget + index * assessments
                     } else {
                         index * per_design
                     },
@@ -127,6 +132,7 @@ pub fn run(
             .iter()
             .map(|m| f64::from(m.spec.ticks) / f64::from(sim_core::params::TICKS_PER_SECOND))
             .collect(),
+        ensemble: members,
         designs,
     };
     results.write(&dir.join("results.json"))?;
@@ -137,6 +143,8 @@ struct Context<'a> {
     store: &'a Store,
     /// The jobs of the store when the experiment started.
     jobs: &'a [Job],
+    /// The pseudo-reality ensemble every best design is also assessed in.
+    members: &'a [super::ensemble::Member],
     bar: &'a dyn StudyProgress,
     /// Position of the bar when this design started.
     base: u64,
@@ -183,8 +191,9 @@ fn design(
     }
 }
 
-/// Assesses the best design of `result` on the experiment's fresh seeds in both models
-/// (the seeds of `arlequin design`'s assessment); scores already in the store are reused.
+/// Assesses the best design of `result` on the experiment's fresh seeds in both models and in
+/// each ensemble member (the seeds of `arlequin design`'s assessment, the same in every model);
+/// scores already in the store are reused.
 #[allow(clippy::too_many_arguments)]
 fn assess(
     ctx: &Context<'_>,
@@ -206,7 +215,9 @@ fn assess(
     let seeds = plan.config.assessment_seeds;
     let mut simulated = 0;
     let mut scores = Vec::new();
-    for model in [ModelParams::DESIGN, ModelParams::PSEUDO_REALITY] {
+    let models = [ModelParams::DESIGN, ModelParams::PSEUDO_REALITY];
+    let members = ctx.members.iter().map(|m| m.model);
+    for model in models.into_iter().chain(members) {
         let keys: Vec<EvalKey> = (0..seeds)
             .map(|i| EvalKey {
                 control: best.control.clone(),
@@ -223,6 +234,7 @@ fn assess(
         simulated += n;
         scores.push(s);
     }
+    let ensemble_scores = scores.split_off(2);
     let pseudo_reality_scores = scores.pop().unwrap_or_default();
     let design_model_scores = scores.pop().unwrap_or_default();
     let record = DesignRecord {
@@ -240,6 +252,7 @@ fn assess(
         budget_used: result.budget_used,
         design_model_scores,
         pseudo_reality_scores,
+        ensemble_scores,
     };
     Ok((record, simulated))
 }
