@@ -10,6 +10,7 @@ mod dispatch;
 mod engine;
 mod evo;
 mod experiment;
+mod experiment_ensemble;
 mod irace;
 mod module_parts;
 mod modules;

@@ -9,6 +9,8 @@
 //! finaliser. A design's seeds therefore depend neither on the order of the configuration's
 //! lists nor on the other methods and missions of the study.
 
+mod ensemble;
+mod ensemble_plot;
 mod plot;
 mod remote;
 mod report;

@@ -15,9 +15,9 @@ use std::sync::OnceLock;
 /// DejaVu Sans (Bitstream Vera licence, see `assets/DejaVuSans-LICENSE.txt`).
 static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 /// The family name the figures use.
-const FAMILY: &str = "sans-serif";
+pub(super) const FAMILY: &str = "sans-serif";
 /// Figure size, pixels.
-const SIZE: (u32, u32) = (900, 560);
+pub(super) const SIZE: (u32, u32) = (900, 560);
 /// Half the width of a box, in x units (a box every unit, a gap between methods).
 const HALF_WIDTH: f64 = 0.35;
 /// Fill of the design-model boxes and of the pseudo-reality boxes.
@@ -25,7 +25,7 @@ const FILLS: [RGBColor; 2] = [RGBColor(255, 255, 255), RGBColor(170, 170, 170)];
 /// Legend of the two models.
 const MODELS: [&str; 2] = ["simulation (design model)", "pseudo-reality"];
 
-fn register_font() -> Result<(), CliError> {
+pub(super) fn register_font() -> Result<(), CliError> {
     static DONE: OnceLock<bool> = OnceLock::new();
     let ok = *DONE
         .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
@@ -59,10 +59,13 @@ pub fn write_all(report: &Report, dir: &Path) -> Result<Vec<PathBuf>, CliError> 
         }
         written.push(png_path);
     }
+    if let Some(e) = &report.ensemble {
+        written.extend(super::ensemble_plot::write_all(e, dir)?);
+    }
     Ok(written)
 }
 
-fn draw_error(path: &Path, e: String) -> CliError {
+pub(super) fn draw_error(path: &Path, e: String) -> CliError {
     CliError {
         code: 1,
         message: format!("cannot draw {}: {e}", path.display()),
@@ -159,7 +162,7 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
-type Chart<'a, DB> = ChartContext<
+pub(super) type Chart<'a, DB> = ChartContext<
     'a,
     DB,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,

@@ -19,6 +19,9 @@ pub const ALPHA: f64 = 0.05;
 pub struct Report {
     /// One entry per mission, in configuration order.
     pub missions: Vec<MissionReport>,
+    /// The drops across the pseudo-reality ensemble (when the study has one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ensemble: Option<super::ensemble::EnsembleReport>,
 }
 
 /// The statistics of one mission.
@@ -115,7 +118,10 @@ impl Report {
                 }
             })
             .collect();
-        Report { missions }
+        Report {
+            missions,
+            ensemble: super::ensemble::of(results),
+        }
     }
 }
 
@@ -147,7 +153,7 @@ fn paired(a: &str, da: &[&DesignRecord], b: &str, db: &[&DesignRecord]) -> Paire
     }
 }
 
-fn num(x: f64) -> String {
+pub(super) fn num(x: f64) -> String {
     if x.is_finite() {
         format!("{x:.4}")
     } else {
@@ -156,9 +162,9 @@ fn num(x: f64) -> String {
 }
 
 /// A table: header and rows of cells.
-struct Table {
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
+pub(super) struct Table {
+    pub(super) header: Vec<String>,
+    pub(super) rows: Vec<Vec<String>>,
 }
 
 fn stats_table(m: &MissionReport) -> Table {
@@ -277,7 +283,7 @@ fn designs_table(results: &Results, mission: &str) -> Table {
     }
 }
 
-fn markdown_table(out: &mut String, t: &Table) {
+pub(super) fn markdown_table(out: &mut String, t: &Table) {
     let line = |cells: &[String]| {
         let cells: Vec<String> = cells.iter().map(|c| c.replace('|', "\\|")).collect();
         format!("| {} |\n", cells.join(" | ").replace('\n', " "))
@@ -290,14 +296,14 @@ fn markdown_table(out: &mut String, t: &Table) {
     out.push('\n');
 }
 
-fn escape(s: &str) -> String {
+pub(super) fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
 }
 
-fn html_table(out: &mut String, t: &Table) {
+pub(super) fn html_table(out: &mut String, t: &Table) {
     out.push_str("<table>\n<tr>");
     for h in &t.header {
         let _ = write!(out, "<th>{}</th>", escape(h));
@@ -366,6 +372,14 @@ pub fn write(report: &Report, results: &Results, dir: &Path) -> Result<Vec<PathB
             let _ = writeln!(html, "<h3>{title}</h3>");
             html_table(&mut html, table);
         }
+        if let Some(ensemble) = &report.ensemble
+            && let Some(e) = ensemble.missions.get(i)
+        {
+            super::ensemble::write_mission(&mut md, &mut html, e, ensemble.members);
+        }
+    }
+    if report.ensemble.is_some() {
+        super::ensemble::write_members(&mut md, &mut html, results);
     }
     html.push_str("</body>\n</html>\n");
     let md_path = dir.join("report.md");
