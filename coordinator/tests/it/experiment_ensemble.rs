@@ -210,3 +210,75 @@ fn experiment_refuses_too_many_ensemble_members() {
     );
     assert!(!tmp.path().join("out").exists());
 }
+
+/// One design record of a hand-made results file: one assessment seed per model.
+fn record(method: &str, dm: f64, pr: f64, members: [f64; 3]) -> Value {
+    serde_json::json!({
+        "method": method, "mission": "aggregation-xor", "design": 0, "seed": 1,
+        "best": "--nstates 1 --s0 0 --rwm0 5", "final_mean": dm, "final_runs": 1,
+        "budget_used": 1, "design_model_scores": [dm], "pseudo_reality_scores": [pr],
+        "ensemble_scores": members.map(|m| vec![m]),
+    })
+}
+
+#[test]
+fn experiment_report_counts_the_members_where_each_finding_holds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = serde_json::json!({
+        "format": "arlequin-experiment", "version": 1,
+        "config": {
+            "missions": ["aggregation-xor"], "methods": ["chocolate", "evostick"],
+            "designs": 1, "budget": 2000, "assessment_seeds": 1, "seed": 1,
+            "ensemble_members": 3,
+        },
+        "missions": ["aggregation-xor"], "methods": ["chocolate", "evostick"],
+        "robots": 20, "durations_s": [180.0],
+        "ensemble": ensemble::members(1, 3),
+        "designs": [
+            // Drops: pseudo-reality 0.05, members 0.1, 0, 0.3.
+            record("chocolate", 0.5, 0.45, [0.4, 0.5, 0.2]),
+            // Drops: pseudo-reality 0.3, members 0.05, 0.4, 0.5.
+            record("evostick", 0.6, 0.3, [0.55, 0.2, 0.1]),
+        ],
+    });
+    std::fs::write(tmp.path().join("results.json"), results.to_string()).unwrap();
+    let out = arlequin()
+        .args(["report", "--json"])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mission = &report["report"]["ensemble"]["missions"][0];
+    let found: Vec<(String, bool, u64)> = mission["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            (
+                f["finding"].as_str().unwrap().to_owned(),
+                f["in_pseudo_reality"].as_bool().unwrap(),
+                f["members_holding"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    let expected = [
+        ("chocolate drops least", true, 2),
+        ("chocolate drops most", false, 1),
+        ("evostick drops least", false, 1),
+        ("evostick drops most", true, 2),
+    ];
+    for (f, (name, single, members)) in found.iter().zip(expected) {
+        assert_eq!((f.0.as_str(), f.1, f.2), (name, single, members));
+    }
+    assert!(found[4].0.starts_with("rank inversion"));
+    assert_eq!((found[4].1, found[4].2), (true, 2));
+    let chocolate = &mission["methods"][0];
+    let relative = floats(&chocolate["member_relative_drops"]);
+    assert!((relative[2] - 0.6).abs() < 1e-12, "{relative:?}");
+    assert_eq!(chocolate["drop"]["max"].as_f64().unwrap(), 0.5 - 0.2);
+}
