@@ -1,13 +1,16 @@
 //! A study: every design method on every mission, several independent designs each, every best
 //! design assessed on fresh seeds in the design model and in pseudo-reality (the protocol of the
 //! AutoMoDe papers). [`config`] reads and checks the TOML configuration, [`run`] runs or resumes
-//! the study into a directory (its store, `results.json`), [`results`] is that file. A study can
-//! also run in parts: [`select`] chooses some designs of some cells, [`parts`] is the parts file
-//! a part writes and the merge of parts into the `results.json` of the whole study. The designs
+//! the study into a directory (its store, `results.json`), [`results`] is that file;
+//! [`ensemble`] is the optional family of pseudo-realities each design is also assessed in. A
+//! study can also run in parts: [`select`] chooses some designs of some cells, [`parts`] is the
+//! parts file a part writes and the merge of parts into the `results.json` of the whole study.
+//! The designs
 //! can run as jobs of a coordinator ([`RemoteDesigns`], which `arlequin experiment
 //! --coordinator` provides); the assessments always run in this process.
 
 pub mod config;
+pub mod ensemble;
 pub mod parts;
 pub mod results;
 pub mod run;

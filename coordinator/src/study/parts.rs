@@ -225,9 +225,14 @@ impl Part {
                     r.seed
                 )));
             }
-            if r.design_model_scores.len() != seeds || r.pseudo_reality_scores.len() != seeds {
+            if r.design_model_scores.len() != seeds
+                || r.pseudo_reality_scores.len() != seeds
+                || r.ensemble_scores.len() != c.ensemble_members as usize
+                || r.ensemble_scores.iter().any(|m| m.len() != seeds)
+            {
                 return Err(bad(format!(
-                    "designs[{i}] (design {d} of {cell}) must hold {seeds} scores in each model (assessment_seeds)"
+                    "designs[{i}] (design {d} of {cell}) must hold {seeds} scores in each model (assessment_seeds) and each of the {} ensemble members",
+                    c.ensemble_members
                 )));
             }
         }
@@ -348,6 +353,7 @@ pub fn merge(parts: &[(String, Part)]) -> Result<Results, Failure> {
         methods: first.methods.clone(),
         robots: first.robots,
         durations_s: first.durations_s.clone(),
+        ensemble: super::ensemble::members(first.config.seed, first.config.ensemble_members),
         designs: found.into_values().map(|(_, r)| r.clone()).collect(),
     })
 }

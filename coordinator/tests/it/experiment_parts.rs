@@ -19,6 +19,7 @@ assessment_seeds = 2
 seed = 5
 robots = 5
 duration = 5
+ensemble_members = 2
 "#;
 
 /// `arlequin experiment --config CONFIG --out OUT MORE...`: exit code, stdout, stderr.

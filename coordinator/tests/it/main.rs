@@ -10,6 +10,7 @@ mod dispatch;
 mod engine;
 mod evo;
 mod experiment;
+mod experiment_ensemble;
 mod experiment_parts;
 mod irace;
 mod model_check;

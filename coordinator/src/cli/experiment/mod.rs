@@ -12,6 +12,8 @@
 //! machines, and `arlequin experiment merge` joins the parts into the `results.json` of the
 //! whole study, byte for byte.
 
+mod ensemble;
+mod ensemble_plot;
 mod plot;
 mod remote;
 mod report;
