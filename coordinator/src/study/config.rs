@@ -90,8 +90,26 @@ pub struct Plan {
     pub missions: Vec<Mission>,
     /// The methods, in configuration order.
     pub methods: Vec<Method>,
-    /// The modules' weights, when a method needs them.
+    /// The modules' weights, when a method needs them and they could be read.
     pub modules: Option<Vec<Vec<f64>>>,
+    /// Why Arlequin's modules could not be read. Only a run of Arlequin's cells needs them, so
+    /// a part of the study without them runs before the module set exists
+    /// ([`Plan::check_modules`]).
+    pub modules_error: Option<String>,
+}
+
+impl Plan {
+    /// Refuses to run `methods` (indices into [`Plan::methods`]) when one of them is Arlequin
+    /// and its modules could not be read (exit 2, naming the `modules` key).
+    pub fn check_modules(&self, methods: impl IntoIterator<Item = usize>) -> Result<(), Failure> {
+        let arlequin = methods
+            .into_iter()
+            .any(|m| self.methods[m].method == methods::Method::Arlequin);
+        match (&self.modules_error, arlequin) {
+            (Some(e), true) => Err(Failure::usage(e.clone())),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Parses the text of a configuration file; unknown keys and wrong types are errors (exit 2).
@@ -207,19 +225,21 @@ pub fn validate(config: Config) -> Result<Plan, Failure> {
             index,
         });
     }
-    let modules = if list.iter().any(|m| m.method == methods::Method::Arlequin) {
+    let (modules, modules_error) = if list.iter().any(|m| m.method == methods::Method::Arlequin) {
         // A path is relative to the current directory; none means the shipped set.
-        let weights = crate::modules::shipped::weights_or_default(config.modules.as_deref())
-            .map_err(|e| key_error("modules", e))?;
-        Some(weights)
+        match crate::modules::shipped::weights_or_default(config.modules.as_deref()) {
+            Ok(weights) => (Some(weights), None),
+            Err(e) => (None, Some(key_error("modules", e).message)),
+        }
     } else {
-        None
+        (None, None)
     };
     let plan = Plan {
         config,
         missions,
         methods: list,
         modules,
+        modules_error,
     };
     check_budget(&plan)?;
     Ok(plan)
@@ -245,6 +265,10 @@ fn check_budget(plan: &Plan) -> Result<(), Failure> {
                     evostick_generation()
                 ),
             ));
+        }
+        if plan.modules_error.is_some() && method.method == methods::Method::Arlequin {
+            // Checked when its modules can be read (Plan::check_modules refuses it until then).
+            continue;
         }
         let spec = job_spec(plan, method, &plan.missions[0], 0)?;
         methods::optimizer(&spec)

@@ -9,7 +9,7 @@
 //! { "format": "arlequin-experiment-part", "version": 1,
 //!   "config": { ... as in results.json ... }, "missions": [...], "methods": [...],
 //!   "robots": 20, "durations_s": [180.0], "model_version": 2,
-//!   "modules_sha256": "...",            // when a method uses Arlequin's modules
+//!   "modules_sha256": "...",            // when the part holds Arlequin's cells
 //!   "design_range": { "start": 0, "end": 5 },
 //!   "cells": [ { "mission": "foraging", "method": "chocolate" } ],
 //!   "designs": [ ... records as in results.json, by cell, then design index ... ] }
@@ -51,7 +51,8 @@ pub struct Part {
     pub durations_s: Vec<f64>,
     /// The simulation model version of the build that ran the part.
     pub model_version: u32,
-    /// SHA-256 of Arlequin's module weights, when a method uses them.
+    /// SHA-256 of Arlequin's module weights, when the part holds Arlequin's cells (the only ones
+    /// that depend on them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub modules_sha256: Option<String>,
     /// The designs of each cell the part holds (from 0, end excluded).
@@ -105,7 +106,14 @@ impl Part {
             robots: header.robots,
             durations_s: header.durations_s,
             model_version: sim_core::params::MODEL_VERSION,
-            modules_sha256: modules_sha256(plan),
+            // Only Arlequin's cells depend on the modules: a part without them merges with
+            // parts made before or after the module set changed.
+            modules_sha256: selection
+                .cells
+                .iter()
+                .any(|&(_, m)| plan.methods[m].method == crate::methods::Method::Arlequin)
+                .then(|| modules_sha256(plan))
+                .flatten(),
             design_range: selection.designs.clone(),
             cells: selection.cell_list(plan),
             designs,
@@ -264,6 +272,11 @@ pub fn merge(parts: &[(String, Part)]) -> Result<Results, Failure> {
     let Some((first_file, first)) = parts.first() else {
         return Err(Failure::usage("no parts file to merge"));
     };
+    // The first part with Arlequin's cells, and the hash of its modules.
+    let mut modules: Option<(String, String)> = first
+        .modules_sha256
+        .clone()
+        .map(|h| (first_file.clone(), h));
     for (file, part) in &parts[1..] {
         let differ = |what: &str| {
             Failure::usage(format!(
@@ -283,8 +296,15 @@ pub fn merge(parts: &[(String, Part)]) -> Result<Results, Failure> {
                 part.model_version, first.model_version
             )));
         }
-        if part.modules_sha256 != first.modules_sha256 {
-            return Err(differ("Arlequin's module sets differ"));
+        match (&part.modules_sha256, &modules) {
+            (Some(a), Some((other, b))) if a != b => {
+                return Err(Failure::usage(format!(
+                    "{file} and {other} are parts of different studies (Arlequin's module sets \
+                     differ)"
+                )));
+            }
+            (Some(a), None) => modules = Some((file.clone(), a.clone())),
+            _ => {}
         }
         if (
             &part.missions,

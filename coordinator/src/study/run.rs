@@ -72,6 +72,12 @@ pub fn run(
         code: 1,
         message: what,
     };
+    let whole = Selection::whole(plan);
+    let selection = match output {
+        Output::Results => &whole,
+        Output::Part { selection, .. } => selection,
+    };
+    plan.check_modules(selection.cells.iter().map(|&(_, m)| m))?;
     std::fs::create_dir_all(dir)
         .map_err(|e| Failure::usage(format!("--out {}: {e}", dir.display())))?;
     let copy = dir.join("config.toml");
@@ -83,11 +89,6 @@ pub fn run(
     let store = Store::open(dir.join("store")).map_err(|e| Failure::usage(e.to_string()))?;
     let (runtime, evaluator) = engine_parts(threads)?;
     let pool = thread_pool(threads)?;
-    let whole = Selection::whole(plan);
-    let selection = match output {
-        Output::Results => &whole,
-        Output::Part { selection, .. } => selection,
-    };
     let c = &plan.config;
     let members = super::ensemble::members(c.seed, c.ensemble_members);
     // Assessment runs per design: the design model, pseudo-reality and each ensemble member.

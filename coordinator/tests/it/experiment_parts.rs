@@ -23,7 +23,11 @@ ensemble_members = 2
 "#;
 
 /// `arlequin experiment --config CONFIG --out OUT MORE...`: exit code, stdout, stderr.
-fn experiment(config: &Path, out: &Path, more: &[&str]) -> (Option<i32>, String, String) {
+pub(super) fn experiment(
+    config: &Path,
+    out: &Path,
+    more: &[&str],
+) -> (Option<i32>, String, String) {
     let o = arlequin()
         .args(["experiment", "--threads", "2", "--json", "--config"])
         .arg(config)
@@ -40,7 +44,7 @@ fn experiment(config: &Path, out: &Path, more: &[&str]) -> (Option<i32>, String,
 }
 
 /// Runs a part and returns the path of its parts file (from the JSON summary).
-fn part(config: &Path, out: &Path, more: &[&str], designs: u64) -> PathBuf {
+pub(super) fn part(config: &Path, out: &Path, more: &[&str], designs: u64) -> PathBuf {
     let (code, stdout, stderr) = experiment(config, out, more);
     assert_eq!(code, Some(0), "{stderr}");
     let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
@@ -53,7 +57,7 @@ fn part(config: &Path, out: &Path, more: &[&str], designs: u64) -> PathBuf {
 }
 
 /// `arlequin experiment merge PARTS... --out OUT`: exit code and stderr.
-fn merge(parts: &[&Path], out: &Path) -> (Option<i32>, String) {
+pub(super) fn merge(parts: &[&Path], out: &Path) -> (Option<i32>, String) {
     let o = arlequin()
         .args(["experiment", "merge"])
         .args(parts)

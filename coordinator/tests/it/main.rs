@@ -12,6 +12,7 @@ mod evo;
 mod experiment;
 mod experiment_ensemble;
 mod experiment_parts;
+mod experiment_parts_modules;
 mod irace;
 mod model_check;
 mod module_parts;
