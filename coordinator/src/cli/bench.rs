@@ -42,6 +42,10 @@ pub struct BenchArgs {
     /// Measure the design loop's overhead instead: a Chocolate design with a trivial evaluator.
     #[arg(long)]
     optimizer: bool,
+    /// Measure each phase of the step against its floor instead (the cheapest code for the
+    /// same model on the same recorded data; --mission, default aggregation-xor; 20 robots).
+    #[arg(long, conflicts_with_all = ["optimizer", "robots", "fsm"])]
+    floor: bool,
     /// Budget of the `--optimizer` design.
     #[arg(long, default_value_t = 200_000)]
     budget: u64,
@@ -124,6 +128,14 @@ impl BenchArgs {
 pub fn run(args: BenchArgs) -> Result<(), CliError> {
     if args.optimizer {
         return super::bench_design::run(args.budget, args.json);
+    }
+    if args.floor {
+        return super::bench_floor::run(
+            args.mission.as_deref(),
+            args.duration,
+            args.reps,
+            args.json,
+        );
     }
     if let Some(plan) = &args.simulated_worker_plan {
         return super::bench_swarm_worker::run(plan);

@@ -4,6 +4,7 @@
 mod bench;
 mod bench_capacity;
 mod bench_design;
+mod bench_floor;
 mod bench_service;
 mod bench_swarm;
 mod bench_swarm_worker;

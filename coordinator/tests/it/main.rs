@@ -1,6 +1,7 @@
 //! The integration tests of the coordinator, in one test binary: the library through its public
 //! API, and the `arlequin` binary as a person runs it.
 
+mod bench_floor;
 mod cli;
 mod client;
 mod common;
