@@ -53,6 +53,9 @@ pub struct Floors {
     mean_near: f64,
     /// Mean rays per robot-step that hit a robot or a wall.
     mean_ray_hits: f64,
+    /// Fraction of robot-steps with a robot or a wall within proximity reach (whose rays must
+    /// be cast).
+    casting_fraction: f64,
     /// Mean robot-robot and robot-wall contacts per step.
     mean_contacts: f64,
     phases: Vec<Phase>,
@@ -289,6 +292,7 @@ fn measure(
         mean_near: near.iter().flatten().map(Vec::len).sum::<usize>() as f64 / robot_steps as f64,
         mean_ray_hits: rays.iter().flatten().map(Vec::len).sum::<usize>() as f64
             / robot_steps as f64,
+        casting_fraction: kernels::casting(worlds, &near, &r.arena) as f64 / robot_steps as f64,
         mean_contacts: contacts.iter().map(|c| c.contacts.len()).sum::<usize>() as f64
             / worlds.len() as f64,
         phases,
@@ -322,9 +326,16 @@ pub fn run(mission: Option<&str>, duration_s: u32, reps: u32, json: bool) -> Res
     }
     for f in &all {
         println!(
-            "{} with {} ({} robots, {} steps): {:.1} robots within reach, {:.2} ray hits per \
-             robot-step, {:.1} contacts per step",
-            f.mission, f.fsm, f.robots, f.steps, f.mean_near, f.mean_ray_hits, f.mean_contacts
+            "{} with {} ({} robots, {} steps): {:.1} robots within reach, rays cast in {:.0} % \
+             of robot-steps, {:.2} ray hits per robot-step, {:.1} contacts per step",
+            f.mission,
+            f.fsm,
+            f.robots,
+            f.steps,
+            f.mean_near,
+            100.0 * f.casting_fraction,
+            f.mean_ray_hits,
+            f.mean_contacts
         );
         println!("| phase | this code, ns per robot-step | floor, ns | ratio |");
         println!("|---|---|---|---|");

@@ -83,6 +83,24 @@ pub fn ray_hits(
         .collect()
 }
 
+/// The robot-steps with a robot or a wall within proximity reach.
+pub fn casting(worlds: &[World], near: &[Vec<Vec<Neighbour>>], arena: &Arena) -> usize {
+    let reach = sim_core::sensors::proximity::REACH_M;
+    let mut count = 0;
+    for (w, near) in worlds.iter().zip(near) {
+        for i in 0..w.len() {
+            let p = w.pos[i];
+            let robot = near[i].iter().any(|n| n.dist2 < reach * reach);
+            let wall = arena
+                .walls
+                .iter()
+                .any(|b| (b.closest_point(p) - p).length_squared() < reach * reach);
+            count += usize::from(robot || wall);
+        }
+    }
+    count
+}
+
 #[inline]
 fn noisy(v: f64, level: f64, rng: &mut Rng) -> f64 {
     (v + rng.uniform_range(-level, level)).clamp(0.0, 1.0)
