@@ -88,9 +88,8 @@ pub fn casting(worlds: &[World], near: &[Vec<Vec<Neighbour>>], arena: &Arena) ->
     let reach = sim_core::sensors::proximity::REACH_M;
     let mut count = 0;
     for (w, near) in worlds.iter().zip(near) {
-        for i in 0..w.len() {
-            let p = w.pos[i];
-            let robot = near[i].iter().any(|n| n.dist2 < reach * reach);
+        for (&p, near) in w.pos.iter().zip(near) {
+            let robot = near.iter().any(|n| n.dist2 < reach * reach);
             let wall = arena
                 .walls
                 .iter()
