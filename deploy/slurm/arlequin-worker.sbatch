@@ -113,11 +113,17 @@ read_url_file() { [[ -s "$url_file" ]] && head -n 1 "$url_file" | tr -d '[:space
 
 stopping=0
 restart=0
-worker=""
+# The worker's pid and, once it has ended, its exit status, written by the wrapper below.
+status_file="$(mktemp "${TMPDIR:-/tmp}/arlequin-worker-status.XXXXXX")"
+trap 'rm -f "$status_file" "$status_file.pid"' EXIT
+signal_worker() {
+    local pid
+    pid="$(cat "$status_file.pid" 2>/dev/null)" && [[ -n "$pid" ]] && kill -TERM "$pid" 2>/dev/null
+}
 on_term() {
     stopping=1
     say "SIGTERM: stopping the worker"
-    [[ -n "$worker" ]] && kill -TERM "$worker" 2>/dev/null
+    signal_worker
 }
 on_usr1() {
     if [[ "${ARLEQUIN_REQUEUE_AT_TIMEOUT:-1}" == 1 && -n "${SLURM_JOB_ID:-}" ]]; then
@@ -130,7 +136,7 @@ on_usr1() {
 on_usr2() {
     restart=1
     say "the coordinator moved to $(read_url_file): restarting the worker"
-    [[ -n "$worker" ]] && kill -TERM "$worker" 2>/dev/null
+    signal_worker
 }
 trap on_term TERM INT
 trap on_usr1 USR1
@@ -167,8 +173,20 @@ rc=0
 while :; do
     say "task $task (job ${SLURM_JOB_ID:-none}, restart ${SLURM_RESTART_COUNT:-0}) on $(hostname): $bin --coordinator $url ${slot_args[*]} (token from $token_from)"
     restart=0
-    "$bin" --coordinator "$url" --name "$name" "${slot_args[@]}" "${token_args[@]}" "$@" &
-    worker=$!
+    rm -f "$status_file.pid"
+    : > "$status_file"
+    # The worker runs under a wrapper that ignores the job's signals (the worker installs its own
+    # SIGTERM handler), so the wrapper's `wait` is never interrupted. This script's `wait` is
+    # interrupted by its traps, and bash can then lose the exit status of a child that ends at
+    # the same moment (it reported -1 when Slurm signalled the worker and this script together).
+    (
+        trap '' TERM INT USR1 USR2
+        "$bin" --coordinator "$url" --name "$name" "${slot_args[@]}" "${token_args[@]}" "$@" &
+        echo "$!" > "$status_file.pid"
+        wait "$!"
+        echo "$?" > "$status_file"
+    ) &
+    runner=$!
     watcher=""
     if ((follow)); then
         # Follows a coordinator that moved (a requeued coordinator job on another node or port).
@@ -184,16 +202,13 @@ while :; do
         ) &
         watcher=$!
     fi
-    # `wait` returns early when a trap runs; wait again until the worker itself has ended.
-    while :; do
-        wait "$worker"
-        rc=$?
-        kill -0 "$worker" 2>/dev/null || break
+    # `wait` returns early when a trap runs; wait again until the wrapper itself has ended.
+    while kill -0 "$runner" 2>/dev/null; do
+        wait "$runner" 2>/dev/null
     done
-    wait "$worker" 2>/dev/null
-    last=$?
-    ((last != 127)) && rc=$last
-    worker=""
+    wait "$runner" 2>/dev/null
+    rc="$(cat "$status_file" 2>/dev/null)"
+    [[ "$rc" =~ ^[0-9]+$ ]] || { say "the worker's exit status was not recorded"; rc=1; }
     [[ -n "$watcher" ]] && kill "$watcher" 2>/dev/null && wait "$watcher" 2>/dev/null
     if ((restart && !stopping)); then
         url="$(read_url_file)"
