@@ -121,14 +121,13 @@ fn near_of(w: &World, i: usize, reach: f64) -> Vec<Neighbour> {
 
 /// The median of `reps` timings of `f`, ns per robot-step (`robot_steps` per call).
 fn time(reps: u32, robot_steps: usize, mut f: impl FnMut()) -> f64 {
-    let mut v: Vec<f64> = (0..reps)
+    let v: Vec<f64> = (0..reps)
         .map(|_| {
             let t = Instant::now();
             f();
             t.elapsed().as_secs_f64() * 1e9 / robot_steps as f64
         })
         .collect();
-    v.sort_by(f64::total_cmp);
     median(&v)
 }
 

@@ -23,7 +23,7 @@
 use super::Sample;
 use serde::Serialize;
 use sim_core::rng::Rng;
-use statrs::distribution::{Binomial, DiscreteCDF};
+use statrs::distribution::{Binomial, Discrete};
 
 /// Level of the two distribution tests.
 pub const LEVEL: f64 = 0.01;
@@ -245,20 +245,12 @@ pub fn binomial_two_sided(k: u64, n: u64, p: f64) -> Result<f64, String> {
         return Ok(1.0);
     }
     let dist = Binomial::new(p, n).map_err(|e| e.to_string())?;
-    let pk = pmf(&dist, k);
+    let pk = dist.pmf(k);
     let total: f64 = (0..=n)
-        .map(|i| pmf(&dist, i))
+        .map(|i| dist.pmf(i))
         .filter(|&q| q <= pk * (1.0 + 1e-7))
         .sum();
     Ok(total.min(1.0))
-}
-
-fn pmf(dist: &Binomial, k: u64) -> f64 {
-    if k == 0 {
-        dist.cdf(0)
-    } else {
-        dist.cdf(k) - dist.cdf(k - 1)
-    }
 }
 
 #[cfg(test)]

@@ -238,7 +238,13 @@ fn cross(a: DVec2, b: DVec2) -> f64 {
 
 /// The floor of one step's physics: free robots in closed form, the touching ones through 10
 /// sub-steps of 10 iterations over the contacts and the motors.
-fn physics_floor(w: &World, c: &StepContacts, bodies: &mut Vec<Body>, pos: &mut [DVec2]) {
+fn physics_floor(
+    w: &World,
+    c: &StepContacts,
+    bodies: &mut Vec<Body>,
+    jn: &mut Vec<(f64, f64)>,
+    pos: &mut [DVec2],
+) {
     bodies.clear();
     bodies.extend((0..w.len()).map(|i| {
         let (l, r) = (
@@ -259,7 +265,8 @@ fn physics_floor(w: &World, c: &StepContacts, bodies: &mut Vec<Body>, pos: &mut 
             pos[i] = w.pos[i] + b.vel * SUBSTEP_S + b.tv * rest;
         }
     }
-    let mut jn = vec![(0.0f64, 0.0f64); c.contacts.len()];
+    jn.clear();
+    jn.resize(c.contacts.len(), (0.0, 0.0));
     for _ in 0..SUBSTEPS {
         for _ in 0..SOLVER_ITERATIONS {
             for (k, &(a, b, n, ra, rb)) in c.contacts.iter().enumerate() {
@@ -328,6 +335,7 @@ pub fn physics(
     let mut physics = Physics::default();
     let mut world = worlds[0].clone();
     let mut bodies = Vec::new();
+    let mut impulses = Vec::new();
     let mut pos = vec![DVec2::ZERO; n];
     for _ in 0..reps {
         let t = Instant::now();
@@ -345,12 +353,10 @@ pub fn physics(
         this.push((t.elapsed().as_secs_f64() - copying) * 1e9 / robot_steps);
         let t = Instant::now();
         for (w, c) in worlds.iter().zip(contacts) {
-            physics_floor(w, c, &mut bodies, &mut pos);
+            physics_floor(w, c, &mut bodies, &mut impulses, &mut pos);
             black_box(&pos);
         }
         floor.push(t.elapsed().as_secs_f64() * 1e9 / robot_steps);
     }
-    this.sort_by(f64::total_cmp);
-    floor.sort_by(f64::total_cmp);
     (median(&this), median(&floor))
 }
