@@ -11,19 +11,22 @@
 //! [`FLUSH_INTERVAL`] and at the end of each batch. A result is durable once flushed; one lost
 //! before that is simply computed again after a restart.
 
-use crate::evaluator::{EvalResult, Evaluator, EvaluatorError, Origin};
+use crate::evaluator::{Evaluator, EvaluatorError};
 use crate::methods::{Method, MethodOptions};
 use crate::optimizer::{Ask, DesignResult, Optimizer, Progress, Task};
 use crate::store::keys::KeyTemplate;
 use crate::store::{JobStatus, Store, StoreError, StoredKey};
 use sim_core::missions::{Direction, ScoreRule};
-use sim_core::{ControlSoftware, EvalKey, Evaluation, MODEL_VERSION, MissionSpec, ModelParams};
+use sim_core::{ControlSoftware, EvalKey, MissionSpec, ModelParams};
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
-use tokio::sync::mpsc::{UnboundedReceiver, unbounded_channel};
-use tokio::time::Instant;
+use tokio::sync::mpsc::unbounded_channel;
+
+mod recorder;
+
+use recorder::{Missing, Recorder, checked, invalid};
 
 /// Longest time an arrived result waits before it is written and flushed.
 pub const FLUSH_INTERVAL: Duration = Duration::from_millis(200);
@@ -194,13 +197,6 @@ pub async fn run<O: Optimizer, E: Evaluator>(
     }
 }
 
-/// A distinct missing key of a batch and the tasks waiting for it.
-struct Missing {
-    stored: StoredKey,
-    task: Task,
-    tasks: Vec<usize>,
-}
-
 struct Engine<'a> {
     job: u64,
     spec: &'a JobSpec,
@@ -355,119 +351,4 @@ impl Engine<'_> {
         self.reused += (tasks.len() - missing.len()) as u64;
         Ok(scores)
     }
-}
-
-/// Records the results of one batch as they arrive.
-struct Recorder<'a, P> {
-    store: &'a Store,
-    job: u64,
-    missing: &'a [Missing],
-    scores: &'a mut [Option<f64>],
-    base: &'a Progress,
-    on_progress: &'a mut P,
-}
-
-impl<P: FnMut(&Progress)> Recorder<'_, P> {
-    /// Returns the number of distinct keys recorded. Every valid result received is written
-    /// and flushed before returning, even on error.
-    async fn run(mut self, mut rx: UnboundedReceiver<EvalResult>) -> Result<u64, EngineError> {
-        let mut pending: Vec<(StoredKey, Evaluation, Origin)> = Vec::new();
-        let mut received = vec![false; self.missing.len()];
-        let mut count = 0;
-        let mut last_commit = Instant::now();
-        let outcome = loop {
-            let next = if pending.is_empty() {
-                rx.recv().await
-            } else {
-                match tokio::time::timeout_at(last_commit + FLUSH_INTERVAL, rx.recv()).await {
-                    Ok(next) => next,
-                    Err(_elapsed) => {
-                        self.commit(&mut pending).await?;
-                        last_commit = Instant::now();
-                        continue;
-                    }
-                }
-            };
-            let Some((i, result, origin)) = next else {
-                break Ok(());
-            };
-            let Some(m) = self.missing.get(i) else {
-                let n = self.missing.len();
-                break Err(
-                    EvaluatorError(format!("result index {i} outside a batch of {n}")).into(),
-                );
-            };
-            if std::mem::replace(&mut received[i], true) {
-                continue; // a duplicate (at-least-once delivery)
-            }
-            let evaluation = match checked(&m.task, result) {
-                Ok(e) => e,
-                Err(e) => break Err(e),
-            };
-            count += 1;
-            for &t in &m.tasks {
-                self.scores[t] = Some(evaluation.score);
-            }
-            pending.push((m.stored.clone(), evaluation, origin));
-            if last_commit.elapsed() >= FLUSH_INTERVAL {
-                self.commit(&mut pending).await?;
-                last_commit = Instant::now();
-            }
-        };
-        drop(rx); // lets the evaluator skip what is left after an error
-        self.commit(&mut pending).await?;
-        outcome.map(|()| count)
-    }
-
-    /// Writes and flushes the pending results, then reports progress.
-    async fn commit(
-        &mut self,
-        pending: &mut Vec<(StoredKey, Evaluation, Origin)>,
-    ) -> Result<(), EngineError> {
-        if pending.is_empty() {
-            return Ok(());
-        }
-        self.store.put_attributed(self.job, pending)?;
-        self.store.flush_async().await?;
-        pending.clear();
-        let answered = self.scores.iter().filter(|s| s.is_some()).count() as u64;
-        let progress = Progress {
-            budget_used: self.base.budget_used + answered,
-            ..self.base.clone()
-        };
-        (self.on_progress)(&progress);
-        Ok(())
-    }
-}
-
-fn invalid(task: &Task, message: impl Into<String>) -> EngineError {
-    EngineError::InvalidTask {
-        candidate: task.candidate,
-        seed: task.seed,
-        message: message.into(),
-    }
-}
-
-/// Refuses an evaluation error, a non-finite score and a result of another model version.
-fn checked(
-    task: &Task,
-    result: Result<Evaluation, sim_core::EvalError>,
-) -> Result<Evaluation, EngineError> {
-    let e = result.map_err(|e| invalid(task, format!("evaluation failed: {e}")))?;
-    if !e.score.is_finite() {
-        return Err(invalid(
-            task,
-            format!("the evaluation returned a non-finite score ({})", e.score),
-        ));
-    }
-    if e.model_version != MODEL_VERSION {
-        return Err(invalid(
-            task,
-            format!(
-                "evaluated with model version {}, expected {MODEL_VERSION}",
-                e.model_version
-            ),
-        ));
-    }
-    Ok(e)
 }

@@ -4,107 +4,24 @@
 //! selection. Every random draw comes from one stream seeded by the job seed, so the same seed and
 //! the same scores give the same batches in the same order.
 
-use super::UniformSource;
 use super::budget::{
-    EliteCarry, MAX_CONFIGURATIONS_PER_RACE, RaceSizing, budget_per_iteration, effective_mu,
-    min_survival, nb_iterations, plan_nb_configurations,
+    EliteCarry, RaceSizing, budget_per_iteration, effective_mu, min_survival, nb_iterations,
+    plan_nb_configurations,
 };
-use super::budget_checks::{first_tests_affordable, minimum_budget, minimum_budget_1_07};
-use super::model::{Model, sample_allowed, similar};
-use super::model_factors::parent_weights;
+use super::budget_checks::first_tests_affordable;
+use super::model::Model;
 use super::race::{Race, RaceSettings, RaceStep};
 pub use super::stat_test::TestKind;
-use super::stat_test::TestOptions;
-use super::two_alive::TwoAliveRule;
 use crate::optimizer::{Ask, Candidate, DesignResult, Elite, Optimizer, Progress, Task};
 use crate::space::{Configuration, ParamSpace};
 use sim_core::ControlSoftware;
 use sim_core::rng::Rng;
 use std::collections::BTreeMap;
 
-/// Options of iterated racing; the default is the AutoMoDe-compatible profile (irace 3.x).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct RacingOptions {
-    /// Elitist racing (irace >= 2.0); `false` gives irace 1.x behaviour.
-    pub elitist: bool,
-    /// New pairs placed before the old ones in elitist races.
-    pub elitist_new_instances: u64,
-    /// Tests without elimination that stop an elitist race (0 = no limit).
-    pub elitist_limit: u32,
-    /// Pairs before the first test.
-    pub first_test: u64,
-    /// Pairs between tests.
-    pub each_test: u64,
-    /// irace's mu.
-    pub mu: u64,
-    /// Confidence level of the tests.
-    pub confidence: f64,
-    /// Statistical test: "F-test", "t-test", "t-test-bonferroni" or "t-test-holm".
-    pub test: TestKind,
-    /// Soft restart when configurations become too similar.
-    pub soft_restart: bool,
-    /// Cap on configurations per race (1024 in irace >= 2.2); `None` = no cap.
-    pub max_configurations: Option<u64>,
-}
+mod options;
+mod sampling;
 
-impl Default for RacingOptions {
-    fn default() -> Self {
-        RacingOptions {
-            elitist: true,
-            elitist_new_instances: 1,
-            elitist_limit: 2,
-            first_test: 5,
-            each_test: 1,
-            mu: 5,
-            confidence: 0.95,
-            test: TestKind::FTest,
-            soft_restart: true,
-            max_configurations: Some(MAX_CONFIGURATIONS_PER_RACE),
-        }
-    }
-}
-
-impl RacingOptions {
-    fn test_options(&self) -> TestOptions {
-        TestOptions {
-            test_type: self.test,
-            confidence: self.confidence,
-            two_alive: TwoAliveRule::Classic,
-        }
-    }
-
-    /// The smallest budget irace accepts for a space with `n_param` non-fixed parameters.
-    pub fn minimum_budget(&self, n_param: usize) -> u64 {
-        let n_min = min_survival(n_param, 0);
-        let n_iter = nb_iterations(n_param, 0);
-        let mu = effective_mu(self.mu, self.first_test, 1);
-        if self.elitist {
-            minimum_budget(
-                n_min,
-                n_iter,
-                mu,
-                self.each_test,
-                Some(self.elitist_new_instances),
-            )
-        } else {
-            minimum_budget_1_07(n_min, n_iter, mu, self.first_test).max(minimum_budget(
-                n_min,
-                n_iter,
-                mu,
-                self.each_test,
-                None,
-            ))
-        }
-    }
-}
-
-struct Src<'a>(&'a mut Rng);
-
-impl UniformSource for Src<'_> {
-    fn uniform(&mut self) -> f64 {
-        self.0.uniform()
-    }
-}
+pub use options::RacingOptions;
 
 /// Turns a sampled configuration into the control software a robot runs.
 pub type Decoder =
@@ -279,117 +196,6 @@ impl IteratedRacing {
             pairs,
         });
         Ok(true)
-    }
-
-    /// Samples `n` new configurations (uniformly in the first iteration, else from the updated
-    /// models of parents drawn by rank), with the soft restart, and registers them.
-    fn sample_new(&mut self, n: u64) -> Result<Vec<u64>, String> {
-        let mut configs: Vec<(Configuration, Option<u64>)> = Vec::new();
-        if self.j == 1 {
-            for _ in 0..n {
-                configs.push((
-                    sample_allowed(&self.space, None, &mut Src(&mut self.rng))?,
-                    None,
-                ));
-            }
-        } else {
-            self.update_models(n);
-            configs = self.sample_from_models(n)?;
-            if self.options.soft_restart && self.restart_needed(&configs) {
-                configs = self.sample_from_models(n)?;
-            }
-        }
-        let mut ids = Vec::with_capacity(configs.len());
-        for (config, parent) in configs {
-            let (control, text) = (self.decode)(&self.space, &config)?;
-            let id = self.known.len() as u64;
-            self.known.push(Known {
-                config,
-                candidate: Candidate { id, control, text },
-                parent,
-            });
-            ids.push(id);
-        }
-        Ok(ids)
-    }
-
-    fn update_models(&mut self, n_new: u64) {
-        for &e in &self.elites {
-            let mut model = match self.models.get(&e) {
-                Some(m) => m.clone(),
-                None => match self.known[e as usize]
-                    .parent
-                    .and_then(|p| self.models.get(&p))
-                {
-                    Some(m) => m.clone(),
-                    None => Model::initial(&self.space, &self.known[e as usize].config),
-                },
-            };
-            model.update(
-                &self.space,
-                &self.known[e as usize].config,
-                self.j,
-                self.n_iter,
-                n_new,
-                self.options.elitist,
-            );
-            self.models.insert(e, model);
-        }
-    }
-
-    fn sample_from_models(&mut self, n: u64) -> Result<Vec<(Configuration, Option<u64>)>, String> {
-        let weights = parent_weights(self.elites.len());
-        let mut out = Vec::new();
-        for _ in 0..n {
-            let u = self.rng.uniform();
-            let mut acc = 0.0;
-            let mut k = self.elites.len() - 1;
-            for (r, w) in weights.iter().enumerate() {
-                acc += w;
-                if u < acc {
-                    k = r;
-                    break;
-                }
-            }
-            let parent = self.elites[k];
-            let config = sample_allowed(
-                &self.space,
-                self.models.get(&parent),
-                &mut Src(&mut self.rng),
-            )?;
-            out.push((config, Some(parent)));
-        }
-        Ok(out)
-    }
-
-    /// irace's soft restart: if two configurations of elites + new are similar, the models of
-    /// everything involved (a new configuration stands for its parent) are widened; the caller
-    /// then samples all new configurations again.
-    fn restart_needed(&mut self, new: &[(Configuration, Option<u64>)]) -> bool {
-        let threshold = 10f64.powi(-(self.space.digits as i32));
-        let mut pool: Vec<(&Configuration, u64)> = self
-            .elites
-            .iter()
-            .map(|&e| (&self.known[e as usize].config, e))
-            .collect();
-        pool.extend(new.iter().map(|(c, p)| (c, p.unwrap_or(0))));
-        let mut involved: Vec<u64> = Vec::new();
-        for a in 0..pool.len() {
-            for b in a + 1..pool.len() {
-                if similar(&self.space, pool[a].0, pool[b].0, threshold) {
-                    involved.push(pool[a].1);
-                    involved.push(pool[b].1);
-                }
-            }
-        }
-        involved.sort_unstable();
-        involved.dedup();
-        for id in &involved {
-            if let Some(m) = self.models.get_mut(id) {
-                m.soft_restart(&self.space, new.len() as u64);
-            }
-        }
-        !involved.is_empty()
     }
 
     /// Appends fresh pairs when fewer than `ceil(remaining / N_min)` unused ones remain.
