@@ -84,13 +84,17 @@ cleanup() {
         echo "------------------------------------------"
     fi
     if docker stack ls --format '{{.Name}}' 2>/dev/null | grep -qx "$stack"; then
-        docker stack rm "$stack" >/dev/null 2>&1 || echo "cleanup: docker stack rm $stack failed"
+        docker stack rm "$stack" >/dev/null 2>&1 || true
     fi
     # `stack rm` returns at once; the containers, then the network, go in the background.
     for ((i = 0; i < 120; i++)); do
         [[ -z "$(stack_containers)" ]] && break
         sleep 0.5
     done
+    # A first `stack rm` can fail on a network still in use by a stopping task: run it again.
+    if docker stack ls --format '{{.Name}}' 2>/dev/null | grep -qx "$stack"; then
+        docker stack rm "$stack" >/dev/null 2>&1 || echo "cleanup: docker stack rm $stack failed"
+    fi
     for ((i = 0; i < 60; i++)); do
         [[ -z "$(docker volume ls -q --filter "name=^${stack}_")" ]] && break
         docker volume ls -q --filter "name=^${stack}_" | xargs -r docker volume rm >/dev/null 2>&1 || sleep 0.5
@@ -321,9 +325,20 @@ fi
 pass "design finished; its result equals the embedded design (best, best_race_mean, elites, budget_used: $used runs)"
 
 # ---- step 4: removal, checked (the cleanup does it again whatever happens) ----
-docker stack rm "$stack" >/dev/null || fail "docker stack rm"
+# `docker stack rm` removes the services, then the network; the network removal can race the
+# tasks still stopping ("network ... is in use by task"), and it then exits non-zero with the
+# services already gone. Docker's own remedy is to run it again once the tasks have stopped, so
+# a failure counts only if it persists after the containers are gone.
+stack_rm_err="$tmp/stack-rm.err"
+docker stack rm "$stack" >/dev/null 2>"$stack_rm_err" || true
 gone() { [[ -z "$(stack_containers)" ]]; }
 wait_for "$task_timeout" "the stack's containers are gone" gone
+stack_removed() {
+    docker stack ls --format '{{.Name}}' | grep -qx "$stack" || return 0
+    docker stack rm "$stack" >/dev/null 2>"$stack_rm_err" || { sleep 1; return 1; }
+    return 0
+}
+wait_for 30 "docker stack rm succeeds once the tasks have stopped (first error: $(tr '\n' ' ' <"$stack_rm_err"))" stack_removed
 volume_removed() { docker volume rm "${stack}_store" >/dev/null 2>&1 || [[ -z "$(docker volume ls -q --filter "name=^${stack}_store$")" ]]; }
 wait_for 30 "the store volume is removed" volume_removed
 docker secret rm "$secret" >/dev/null || fail "docker secret rm"
