@@ -8,8 +8,10 @@
 # exists. `arlequin experiment merge docs/study/parts/*.json --out DIR` builds the study.
 #
 # usage: docs/study/parts/run.sh ARLEQUIN_BINARY STORE_ROOT [MISSION:METHOD...]
-# Each line of docs/study/parts/log.tsv records one part: file, wall seconds, runs simulated,
-# binary's build.
+# Each line of <parts>/log.tsv records one part: file, wall seconds, runs simulated, binary's build.
+# Environment: ARLEQUIN_STUDY_PARTS, the parts directory holding config.toml (default
+# docs/study/parts; docs/study/reduced-parts is the Arlequin cells with the reduced module set);
+# ARLEQUIN_NICE, the niceness of the runs (default 10); ARLEQUIN_BUILD, the build named in the log.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 bin=$1; stores=$2; shift 2
@@ -17,7 +19,8 @@ cells=("$@")
 [ ${#cells[@]} -gt 0 ] || cells=(aggregation-xor:chocolate aggregation-xor:evostick
   foraging:chocolate foraging:evostick aggregation-xor:arlequin foraging:arlequin)
 build=${ARLEQUIN_BUILD:-unknown}
-dir=docs/study/parts
+dir=${ARLEQUIN_STUDY_PARTS:-docs/study/parts}
+niceness=${ARLEQUIN_NICE:-10}
 log=$dir/log.tsv
 designs=$(sed -n 's/^designs *= *\([0-9]*\).*/\1/p' $dir/config.toml)
 [ -n "$designs" ] || { echo "no designs = N in $dir/config.toml" >&2; exit 2; }
@@ -29,7 +32,7 @@ for cell in "${cells[@]}"; do
     out=$dir/$name.d$k.json
     [ -f "$out" ] && continue
     start=$(date +%s)
-    summary=$(nice -n 10 "$bin" experiment --config $dir/config.toml --out "$stores/$name.d$k" \
+    summary=$(nice -n "$niceness" "$bin" experiment --config $dir/config.toml --out "$stores/$name.d$k" \
       --cells "$cell" --design-range "$k..$((k + 1))" --part "$out.tmp" --json \
       2> "$stores/$name.d$k.log")
     mv "$out.tmp" "$out"
@@ -37,7 +40,7 @@ for cell in "${cells[@]}"; do
     printf '%s\t%s\t%s\t%s\t%s\n' "$out" "$(( $(date +%s) - start ))" "$simulated" "$build" \
       "$(date -u +%FT%TZ)" >> "$log"
     for _ in $(seq 1 30); do
-      if git add -- "$out" "$log" && git commit -q -m "docs/study: design $k of the $cell part of the study (model version 2)" -- "$out" "$log"; then
+      if git add -- "$out" "$log" && git commit -q -m "$dir: design $k of the $cell part of the study (model version 2)" -- "$out" "$log"; then
         break
       fi
       sleep 2
