@@ -11,6 +11,7 @@ mod dispatch;
 mod engine;
 mod evo;
 mod experiment;
+mod experiment_compare;
 mod experiment_ensemble;
 mod experiment_parts;
 mod experiment_parts_modules;

@@ -12,6 +12,7 @@
 //! machines, and `arlequin experiment merge` joins the parts into the `results.json` of the
 //! whole study, byte for byte.
 
+mod compare;
 mod ensemble;
 mod ensemble_plot;
 mod plot;
@@ -96,6 +97,11 @@ pub struct ReportArgs {
     /// Print the statistics as one JSON object instead of the list of files written.
     #[arg(long)]
     json: bool,
+    /// Also compare the cells (mission and method) this study shares with the study in OTHER,
+    /// design by design on the same seeds (for instance one study run with two module sets),
+    /// written as `comparison.md`; refused unless the shared designs have the same seeds.
+    #[arg(long, value_name = "OTHER")]
+    compare: Option<PathBuf>,
 }
 
 /// Runs `arlequin experiment` (or `arlequin experiment merge`).
@@ -217,11 +223,25 @@ fn merge(files: &[PathBuf], out: &Path) -> Result<(), CliError> {
 /// Runs `arlequin report`.
 pub fn run_report(args: ReportArgs) -> Result<(), CliError> {
     let results = results::Results::read(&args.dir.join("results.json"))?;
+    // The comparison first: a refused one writes nothing.
+    let comparison = match &args.compare {
+        Some(other_dir) => {
+            let other = results::Results::read(&other_dir.join("results.json"))?;
+            Some(compare::of(&args.dir, &results, other_dir, &other)?)
+        }
+        None => None,
+    };
     let report = report::Report::of(&results);
     let mut written = report::write(&report, &results, &args.dir)?;
     written.extend(plot::write_all(&report, &args.dir)?);
+    if let Some(c) = &comparison {
+        written.push(compare::write(c, &args.dir)?);
+    }
     if args.json {
-        let value = serde_json::json!({ "files": written, "report": report });
+        let mut value = serde_json::json!({ "files": written, "report": report });
+        if let Some(c) = comparison {
+            value["comparison"] = serde_json::json!(c);
+        }
         println!("{value}");
     } else {
         for f in &written {

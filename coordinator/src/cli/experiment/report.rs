@@ -134,10 +134,15 @@ fn paired(a: &str, da: &[&DesignRecord], b: &str, db: &[&DesignRecord]) -> Paire
                 .map(|y| x.drop() - y.drop())
         })
         .collect();
-    let t = signed_rank_test(&diffs, true);
+    signed_rank(a, b, &diffs)
+}
+
+/// The two-sided signed-rank test of the paired differences `diffs` of `first` minus `second`.
+pub(super) fn signed_rank(first: &str, second: &str, diffs: &[f64]) -> PairedTest {
+    let t = signed_rank_test(diffs, true);
     PairedTest {
-        first: a.to_owned(),
-        second: b.to_owned(),
+        first: first.to_owned(),
+        second: second.to_owned(),
         pairs: diffs.len(),
         n: t.n,
         // + 0.0 turns a negative zero into 0 (a sum of no ranks prints as "-0" otherwise).
@@ -148,7 +153,7 @@ fn paired(a: &str, da: &[&DesignRecord], b: &str, db: &[&DesignRecord]) -> Paire
         }
         .to_owned(),
         p_value: t.p_value,
-        pseudo_median: pseudo_median(&diffs),
+        pseudo_median: pseudo_median(diffs),
         significant: t.p_value < ALPHA,
     }
 }
