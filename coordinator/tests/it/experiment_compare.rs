@@ -102,7 +102,7 @@ fn report_compares_two_studies_on_the_same_seeds() {
     );
     assert_eq!(a["member_median_drops"].as_array().unwrap().len(), 1);
     assert_eq!(cell["members_with_lower_drop"], 1);
-    let md = std::fs::read_to_string(this.join("comparison.md")).unwrap();
+    let md = std::fs::read_to_string(this.join("comparison-other.md")).unwrap();
     assert!(md.contains("## aggregation-xor x chocolate"), "{md}");
     assert!(
         md.contains("in only one of the studies (not compared): aggregation-xor:evostick"),
@@ -130,7 +130,7 @@ fn report_refuses_to_compare_studies_on_other_seeds() {
         err.contains("has seed") && err.contains("not on the same seeds"),
         "{err}"
     );
-    assert!(!this.join("report.md").exists() && !this.join("comparison.md").exists());
+    assert!(!this.join("report.md").exists() && !this.join("comparison-other.md").exists());
 
     // Studies with no cell in common.
     let mut disjoint = results.clone();

@@ -3,7 +3,7 @@
 //! sets. Design k of a cell has the same seed in both studies (a study's design seeds depend on its
 //! seed, the method, the mission and k alone), hence the same assessment seeds and ensemble
 //! members, so the pairs differ only in what the two studies were given differently. Written as
-//! `comparison.md` in DIR.
+//! `comparison-<OTHER's directory name>.md` in DIR, so that one study can be compared with several.
 
 use super::report::{self, PairedTest, Table, markdown_table, num};
 use super::results::{DesignRecord, Results, write_atomic};
@@ -253,7 +253,20 @@ fn describe(s: &Source) -> String {
     )
 }
 
-/// Writes `comparison.md` into `dir`; returns its path.
+/// The file name of the comparison with the study in `other`: `comparison-<its directory
+/// name>.md` (`comparison.md` when `other` has no name, such as `..`).
+pub fn file_name(other: &Path) -> String {
+    let name = other
+        .canonicalize()
+        .ok()
+        .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()));
+    match name {
+        Some(n) if !n.is_empty() => format!("comparison-{n}.md"),
+        _ => "comparison.md".to_owned(),
+    }
+}
+
+/// Writes the comparison into `dir` under [`file_name`]; returns its path.
 pub fn write(c: &Comparison, dir: &Path) -> Result<PathBuf, CliError> {
     let mut md = String::from("# Comparison of two studies on the same seeds\n\n");
     let _ = writeln!(
@@ -294,7 +307,7 @@ pub fn write(c: &Comparison, dir: &Path) -> Result<PathBuf, CliError> {
             );
         }
     }
-    let path = dir.join("comparison.md");
+    let path = dir.join(file_name(Path::new(&c.other.dir)));
     write_atomic(&path, &md)?;
     Ok(path)
 }

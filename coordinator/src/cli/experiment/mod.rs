@@ -99,7 +99,8 @@ pub struct ReportArgs {
     json: bool,
     /// Also compare the cells (mission and method) this study shares with the study in OTHER,
     /// design by design on the same seeds (for instance one study run with two module sets),
-    /// written as `comparison.md`; refused unless the shared designs have the same seeds.
+    /// written as `comparison-<OTHER's name>.md`; refused unless the shared designs have the
+    /// same seeds.
     #[arg(long, value_name = "OTHER")]
     compare: Option<PathBuf>,
 }
