@@ -288,7 +288,15 @@ fn designs_table(results: &Results, mission: &str) -> Table {
     }
 }
 
+/// What stands for a table without rows: only the tables that compare methods can have none.
+const NO_ROWS: &str =
+    "None: the study has a single method, so there is no pair of methods to compare.";
+
 pub(super) fn markdown_table(out: &mut String, t: &Table) {
+    if t.rows.is_empty() {
+        let _ = writeln!(out, "{NO_ROWS}\n");
+        return;
+    }
     let line = |cells: &[String]| {
         let cells: Vec<String> = cells.iter().map(|c| c.replace('|', "\\|")).collect();
         format!("| {} |\n", cells.join(" | ").replace('\n', " "))
@@ -309,6 +317,10 @@ pub(super) fn escape(s: &str) -> String {
 }
 
 pub(super) fn html_table(out: &mut String, t: &Table) {
+    if t.rows.is_empty() {
+        let _ = writeln!(out, "<p>{NO_ROWS}</p>");
+        return;
+    }
     out.push_str("<table>\n<tr>");
     for h in &t.header {
         let _ = write!(out, "<th>{}</th>", escape(h));
