@@ -91,8 +91,9 @@ cleanup() {
         [[ -z "$(stack_containers)" ]] && break
         sleep 0.5
     done
-    # A first `stack rm` can fail on a network still in use by a stopping task: run it again.
-    if docker stack ls --format '{{.Name}}' 2>/dev/null | grep -qx "$stack"; then
+    # A first `stack rm` can fail on a network still in use by a stopping task, and leave it
+    # (with no service, so `stack ls` no longer lists the stack): run it again.
+    if [[ -n "$(docker network ls -q --filter "name=^${stack}_" 2>/dev/null)" ]]; then
         docker stack rm "$stack" >/dev/null 2>&1 || echo "cleanup: docker stack rm $stack failed"
     fi
     for ((i = 0; i < 60; i++)); do
@@ -333,8 +334,10 @@ stack_rm_err="$tmp/stack-rm.err"
 docker stack rm "$stack" >/dev/null 2>"$stack_rm_err" || true
 gone() { [[ -z "$(stack_containers)" ]]; }
 wait_for "$task_timeout" "the stack's containers are gone" gone
+# The services go first, so `docker stack ls` no longer lists a stack whose network is left;
+# what is left is told by the network itself.
 stack_removed() {
-    docker stack ls --format '{{.Name}}' | grep -qx "$stack" || return 0
+    [[ -z "$(docker network ls -q --filter "name=^${stack}_")" ]] && return 0
     docker stack rm "$stack" >/dev/null 2>"$stack_rm_err" || { sleep 1; return 1; }
     return 0
 }
