@@ -5,10 +5,9 @@
 //! members, so the pairs differ only in what the two studies were given differently. Written as
 //! `comparison-<OTHER's directory name>.md` in DIR, so that one study can be compared with several.
 
-use super::report::{self, PairedTest, Table, markdown_table, num};
+use super::report::{self, PairedTest, Table, markdown_table, median, num};
 use super::results::{DesignRecord, Results, write_atomic};
 use crate::cli::CliError;
-use coordinator::stats::BoxStats;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -74,10 +73,6 @@ pub struct Side {
 
 /// The quantities the paired tests compare, in [`CellComparison::tests`] order.
 const QUANTITIES: [&str; 3] = ["design-model mean", "pseudo-reality mean", "drop"];
-
-fn median(v: &[f64]) -> f64 {
-    BoxStats::of(v).map_or(f64::NAN, |s| s.median)
-}
 
 fn side(designs: &[&DesignRecord], members: usize) -> Side {
     let of = |f: &dyn Fn(&DesignRecord) -> f64| {

@@ -73,7 +73,8 @@ pub struct PairedTest {
     pub significant: bool,
 }
 
-fn median(v: &[f64]) -> f64 {
+/// The median of `v` (R's type 7), NaN for none.
+pub(super) fn median(v: &[f64]) -> f64 {
     BoxStats::of(v).map_or(f64::NAN, |s| s.median)
 }
 
