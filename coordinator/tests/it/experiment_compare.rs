@@ -114,7 +114,7 @@ fn report_compares_two_studies_on_the_same_seeds() {
 #[test]
 fn report_refuses_to_compare_studies_on_other_seeds() {
     let tmp = tempfile::tempdir().unwrap();
-    let published = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/study/results.json");
+    let published = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/study/model1/results.json");
     let results: Value =
         serde_json::from_str(&std::fs::read_to_string(published).unwrap()).unwrap();
     let this = tmp.path().join("this");

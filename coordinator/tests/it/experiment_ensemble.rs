@@ -158,7 +158,7 @@ fn experiment_with_an_ensemble_keeps_resumes_and_reports_it() {
 
 #[test]
 fn experiment_results_without_an_ensemble_read_write_and_report_as_before() {
-    let published = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/study/results.json");
+    let published = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/study/model1/results.json");
     let original = std::fs::read(&published).unwrap();
     let results = Results::read(&published).unwrap();
     assert!(results.ensemble.is_empty());
