@@ -19,9 +19,11 @@ const SEEDS: [u64; 3] = [11, 12, 13];
 /// Tasks asked by one complete design: 4 generations x 4 candidates x 3 seeds.
 const TASKS: u64 = GENERATIONS as u64 * PER_GENERATION * SEEDS.len() as u64;
 
+mod failures;
+
 /// Random search with elitism: each generation proposes the best so far again (under a new id,
 /// so its evaluations are reused from the store) and three random PFSMs, each on 3 seeds.
-struct RandomSearch {
+pub(super) struct RandomSearch {
     seed: u64,
     generation: u32,
     next_id: u64,
@@ -31,7 +33,7 @@ struct RandomSearch {
 }
 
 impl RandomSearch {
-    fn new(spec: &JobSpec) -> RandomSearch {
+    pub(super) fn new(spec: &JobSpec) -> RandomSearch {
         RandomSearch {
             seed: spec.seed,
             generation: 0,
@@ -129,14 +131,14 @@ impl Optimizer for RandomSearch {
 
 /// Counts the keys it is asked to simulate; with `limit`, simulates only that many in total
 /// and then fails like a crash in the middle of a batch.
-struct Counting {
+pub(super) struct Counting {
     inner: LocalEvaluator,
     simulated: AtomicUsize,
     limit: Option<usize>,
 }
 
 impl Counting {
-    fn new(limit: Option<usize>) -> Counting {
+    pub(super) fn new(limit: Option<usize>) -> Counting {
         Counting {
             inner: LocalEvaluator::new(2).unwrap(),
             simulated: AtomicUsize::new(0),
@@ -168,7 +170,7 @@ impl Evaluator for Counting {
 }
 
 /// The spec names the job in the store; its runs come from the random search optimizer here.
-fn spec() -> JobSpec {
+pub(super) fn spec() -> JobSpec {
     JobSpec {
         options: MethodOptions::Evostick(EvoJobOptions::default()),
         mission: MissionSpec {
@@ -182,7 +184,7 @@ fn spec() -> JobSpec {
     }
 }
 
-async fn design(
+pub(super) async fn design(
     store: &Store,
     job: u64,
     evaluator: &impl Evaluator,
@@ -394,130 +396,6 @@ async fn results_are_flushed_and_reported_during_a_batch() {
         "{reports:?}"
     );
     assert!(reports.windows(2).all(|w| w[0].0 <= w[1].0), "{reports:?}");
-}
-
-/// Returns the same broken evaluation for every key.
-struct Broken(Result<f64, sim_core::EvalError>);
-
-impl Evaluator for Broken {
-    fn evaluate(
-        &self,
-        keys: Vec<EvalKey>,
-        results: ResultSender,
-    ) -> impl Future<Output = Result<(), EvaluatorError>> + Send {
-        for (i, key) in keys.iter().enumerate() {
-            let e = sim_core::evaluate(key).unwrap();
-            let r = self
-                .0
-                .clone()
-                .map(|score| sim_core::Evaluation { score, ..e });
-            results.send((i, r, Origin::Local)).unwrap();
-        }
-        async { Ok(()) }
-    }
-}
-
-#[tokio::test]
-async fn invalid_evaluations_fail_the_job() {
-    let placement = sim_core::EvalError::Placement("no room".into());
-    for (broken, expected) in [(Ok(f64::NAN), "non-finite"), (Err(placement), "no room")] {
-        let dir = tempfile::tempdir().unwrap();
-        let store = Store::open(dir.path()).unwrap();
-        let job = store.create_job(&spec()).unwrap();
-        let err = design(
-            &store,
-            job,
-            &Broken(broken),
-            &AtomicBool::new(false),
-            |_| {},
-        )
-        .await
-        .unwrap_err();
-        assert!(matches!(err, EngineError::InvalidTask { .. }), "{err}");
-        assert!(err.to_string().contains(expected), "{err}");
-        let status = store.job(job).unwrap().unwrap().status;
-        assert!(matches!(status, JobStatus::Failed(m) if m.contains(expected)));
-        assert_eq!(store.evaluation_count(), 0);
-    }
-}
-
-/// An optimizer that cannot go on.
-struct Failing;
-
-impl Optimizer for Failing {
-    fn ask(&mut self) -> Ask {
-        Ask::Failed("no configuration can be sampled".into())
-    }
-    fn tell(&mut self, _: &[f64]) {}
-    fn progress(&self) -> Progress {
-        Progress::default()
-    }
-}
-
-#[tokio::test]
-async fn an_optimizer_that_cannot_go_on_fails_the_job() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = Store::open(dir.path()).unwrap();
-    let job = store.create_job(&spec()).unwrap();
-    let counting = Counting::new(None);
-    let err = engine::run(
-        job,
-        &spec(),
-        Failing,
-        &store,
-        &counting,
-        &AtomicBool::new(false),
-        |_| {},
-    )
-    .await
-    .unwrap_err();
-    assert!(matches!(err, EngineError::OptimizerFailed(_)), "{err}");
-    let status = store.job(job).unwrap().unwrap().status;
-    assert!(
-        matches!(&status, JobStatus::Failed(m) if m.contains("no configuration")),
-        "{status:?}"
-    );
-    // The one status rule: cancellation wins, recurring errors fail, the rest is resumable.
-    assert_eq!(engine::status_after(&err, true), Some(JobStatus::Cancelled));
-    assert_eq!(
-        engine::status_after(
-            &EngineError::Evaluator(EvaluatorError("workers gone".into())),
-            false
-        ),
-        None
-    );
-    assert_eq!(
-        engine::status_after(&EngineError::Cancelled, false),
-        Some(JobStatus::Cancelled)
-    );
-}
-
-#[tokio::test]
-async fn a_job_resumes_only_with_its_own_spec() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = Store::open(dir.path()).unwrap();
-    let job = store.create_job(&spec()).unwrap();
-    let other = JobSpec { seed: 1, ..spec() };
-    let never = AtomicBool::new(false);
-    let err = engine::run(
-        job,
-        &other,
-        RandomSearch::new(&other),
-        &store,
-        &Broken(Ok(0.0)),
-        &never,
-        |_| {},
-    )
-    .await
-    .unwrap_err();
-    assert!(
-        matches!(err, EngineError::SpecMismatch(j) if j == job),
-        "{err}"
-    );
-    let err = design(&store, 99, &Broken(Ok(0.0)), &never, |_| {})
-        .await
-        .unwrap_err();
-    assert!(matches!(err, EngineError::JobNotFound(99)), "{err}");
 }
 
 #[test]
