@@ -19,6 +19,7 @@ mod irace;
 mod model_check;
 mod module_parts;
 mod modules;
+mod modules_cli;
 mod racing;
 mod render;
 mod shipped_parts;
