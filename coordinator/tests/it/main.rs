@@ -24,4 +24,5 @@ mod racing;
 mod render;
 mod shipped_parts;
 mod space;
+mod space_expr;
 mod verify;
