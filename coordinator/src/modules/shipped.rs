@@ -1,22 +1,22 @@
 //! The module set Arlequin uses when none is given, embedded in the binary so that it works from
 //! any directory and in the container images.
 //!
-//! For now it is `data/modules/model1/paper-seed1.json`: the set of the paper's protocol (master
-//! seed 1, 10 EvoStick designs of 20 000 runs per behaviour) made under simulation model version
-//! 1, whose neural controllers read gray floors as a narrow band around 0.5 instead of real
-//! e-puck readings. The same protocol under the present model is being generated part by part
-//! into `data/modules/parts/`; once complete, its merge `data/modules/paper-seed1.json` becomes
-//! the default (the test `shipped_parts` holds both to this). Reports name the set they used, and
-//! [`read_or_default`] warns when a set was trained under another model than this build's.
+//! It is `data/modules/paper-seed1.json`: the set of the paper's protocol (master seed 1, 10
+//! EvoStick designs of 20 000 runs per behaviour, best of 20 re-evaluations) made under the
+//! present simulation model (version 2, whose neural controllers read gray floors as real e-pucks
+//! do), merged from the parts in `data/modules/parts/` (the test `shipped_parts` holds it to
+//! them). The earlier run of the same protocol under model version 1 stays, labelled, in
+//! `data/modules/model1/`. Reports name the set they used, and [`read_or_default`] warns when a
+//! set was trained under another model than this build's.
 
 use crate::modules::{ModuleError, ModuleSet};
 use std::path::Path;
 
 /// Where the embedded set lives in the repository (how errors and reports name it).
-pub const PATH: &str = "data/modules/model1/paper-seed1.json";
+pub const PATH: &str = "data/modules/paper-seed1.json";
 
 /// The text of [`PATH`], as the repository holds it.
-pub const TEXT: &str = include_str!("../../../data/modules/model1/paper-seed1.json");
+pub const TEXT: &str = include_str!("../../../data/modules/paper-seed1.json");
 
 /// The shipped module set.
 ///

@@ -3,11 +3,10 @@
 //! - `data/modules/parts/`: the parts of the paper-protocol set under this build's simulation
 //!   model (model version 2: real gray ground readings), generated part by part. Each is a valid
 //!   parts file of the paper's plan (master seed 1) and this model; no behaviour or design is
-//!   there twice; once all six behaviours are there, their merge is `data/modules/paper-seed1.json`
-//!   and Arlequin's default.
+//!   there twice; their merge is `data/modules/paper-seed1.json`, Arlequin's default.
 //! - `data/modules/model1/`: the earlier run of the same protocol under model version 1 (a gray
 //!   ground input drawn from a narrow band), kept as a labelled earlier run: its parts merge to
-//!   its set. It stays Arlequin's default until the model-2 set is complete.
+//!   its set. It was Arlequin's default until the model-2 set was complete.
 
 use std::path::{Path, PathBuf};
 
@@ -66,37 +65,28 @@ fn the_model_1_parts_merge_to_the_model_1_set() {
 }
 
 #[test]
-fn the_model_2_parts_are_of_the_paper_plan_and_become_the_default_once_complete() {
-    let dir = root().join("data/modules/parts");
-    let parts = parts_of(&dir, paper_plan(sim_core::MODEL_VERSION));
+fn the_model_2_parts_merge_to_the_default_set() {
     assert_eq!(
         sim_core::MODEL_VERSION,
         2,
         "a new model needs a new module set"
     );
-    let complete = root().join("data/modules/paper-seed1.json");
-    if parts.is_empty() {
-        assert!(!complete.exists());
-    } else {
-        match merge(&parts) {
-            Ok(merged) => {
-                let shipped = ModuleSet::read(&complete).unwrap();
-                assert_eq!(
-                    merged, shipped,
-                    "data/modules/paper-seed1.json is not the merge of the parts"
-                );
-                assert_eq!(shipped::PATH, "data/modules/paper-seed1.json");
-                assert_eq!(shipped::set(), shipped);
-                return;
-            }
-            // Incomplete is fine while the set is being generated; overlaps are not.
-            Err(e) => assert!(e.to_string().contains("no part holds"), "{e}"),
-        }
-    }
-    // Until then the default is the earlier run, labelled by its model version.
-    assert_eq!(shipped::PATH, "data/modules/model1/paper-seed1.json");
+    let parts = parts_of(
+        &root().join("data/modules/parts"),
+        paper_plan(sim_core::MODEL_VERSION),
+    );
+    let merged = merge(&parts).unwrap_or_else(|e| panic!("{e}"));
+    let shipped = ModuleSet::read(root().join("data/modules/paper-seed1.json")).unwrap();
+    assert_eq!(
+        merged, shipped,
+        "data/modules/paper-seed1.json is not the merge of the parts"
+    );
+    assert_eq!(shipped::PATH, "data/modules/paper-seed1.json");
+    assert_eq!(shipped::set(), shipped);
     assert!(
-        !complete.exists(),
-        "a complete set must be the merge of complete parts"
+        shipped
+            .modules
+            .iter()
+            .all(|m| m.provenance.model_version == sim_core::MODEL_VERSION)
     );
 }
